@@ -1,0 +1,50 @@
+# make evolve: install what is missing, then evolve an FSA for the default task.
+# make test:   install what is missing, then run every test.
+SHELL := /bin/bash
+ROOT := $(CURDIR)
+VENV := $(ROOT)/.venv
+PY := $(VENV)/bin/python
+VENV_STAMP := $(VENV)/.fsa_evolve-installed
+BUILD_STAMP := $(ROOT)/build/.fsa_evolve-built
+RUN := source $(ROOT)/env.sh &&
+TASK ?= grasp
+EVOLVE_ARGS ?=
+PYTEST_ARGS ?=
+
+.PHONY: help deps apt evolve test bench clean
+
+help:
+	@echo "make evolve   install what is missing, then evolve an FSA for task '$(TASK)'"
+	@echo "make test     install what is missing, then run every test"
+	@echo "make bench    run the benchmarks in bench/"
+	@echo "make deps     only install (Debian packages, the venv, the catkin build)"
+
+deps: apt $(VENV_STAMP) $(BUILD_STAMP)
+
+apt:
+	@tools/ensure-apt.sh
+
+$(VENV_STAMP): requirements.txt setup.py package.xml | apt
+	@test -x $(PY) || /usr/bin/python3 -m venv --system-site-packages $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(PY) -m pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
+	@touch $@
+
+$(BUILD_STAMP): CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wildcard scripts/*.py) $(VENV_STAMP)
+	cmake -S $(ROOT) -B $(ROOT)/build -DCATKIN_DEVEL_PREFIX=$(ROOT)/build/devel \
+	  -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(ROOT)/build.log 2>&1 \
+	  || { tail -n 30 $(ROOT)/build.log; exit 1; }
+	cmake --build $(ROOT)/build -- -j2 >> $(ROOT)/build.log 2>&1 || { tail -n 30 $(ROOT)/build.log; exit 1; }
+	@touch $@
+
+evolve: deps
+	@$(RUN) fsa-evolve evolve --task $(TASK) $(EVOLVE_ARGS)
+
+test: deps
+	@$(RUN) python -m pytest $(PYTEST_ARGS)
+
+bench: deps
+	@$(RUN) python bench/bench_engine.py
+
+clean:
+	rm -rf build build.log

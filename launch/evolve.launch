@@ -1,0 +1,11 @@
+<?xml version="1.0"?>
+<!-- Offline evolution as a ROS node; the node ends when the run ends and takes the launch with it.
+     roslaunch fsa_evolve evolve.launch out:=/absolute/run/dir task:=grasp seed:=1 args:="(more evolve flags)" -->
+<launch>
+  <arg name="task" default="grasp"/>
+  <arg name="seed" default="1"/>
+  <arg name="out"/>
+  <arg name="args" default=""/>
+  <node pkg="fsa_evolve" type="evolve.py" name="evolve" output="screen" required="true"
+        args="--task $(arg task) --seed $(arg seed) --out $(arg out) $(arg args)"/>
+</launch>

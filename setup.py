@@ -1,0 +1,17 @@
+"""Python packaging for fsa_evolve: read by pip (the venv) and by catkin_python_setup()."""
+
+import re
+from pathlib import Path
+
+from setuptools import setup
+
+VERSION = re.search(r"<version>([^<]+)</version>", Path(__file__).with_name("package.xml").read_text()).group(1)
+
+setup(
+    name="fsa_evolve",
+    version=VERSION,
+    packages=["fsa_evolve", "fsa_evolve.tasks"],
+    package_dir={"": "src"},
+    python_requires=">=3.11",
+    entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},
+)
