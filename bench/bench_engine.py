@@ -1,0 +1,154 @@
+"""Benchmark of the skill-FSA core: interpreter steps/s, episodes/s, whole-GA evaluations/s.
+
+Run with `make bench` (or `python bench/bench_engine.py [--quick]` inside `. ./env.sh`).
+Writes bench/results/engine.json and prints a table. Timings are wall-clock on this machine;
+they are reported, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+from fsa_evolve.config import make_config
+from fsa_evolve.engine import Engine, Job
+from fsa_evolve.evaluation import make_rng
+from fsa_evolve.executors import make_executor
+from fsa_evolve.fsa import CompiledFsa
+from fsa_evolve.fsa_io import load_fsa
+from fsa_evolve.genome import genome_to_fsa, random_genome
+from fsa_evolve.tasks import get_task
+
+ROOT = Path(__file__).resolve().parents[1]
+ORIGINAL_EVALS_PER_S = 154.0  # prior_art.md: Graph-Evolve, stacking, one trial, Python 2.7, one process
+
+
+def machine() -> dict:
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version()}
+
+
+def bench_episodes(episodes: int) -> dict:
+    task = get_task("grasp")
+    fsa = load_fsa(ROOT / "bench" / "grasp_solution.yaml", task.library.specs)
+    compiled = CompiledFsa(fsa, task.library)
+    rngs = [make_rng(0, k) for k in range(episodes)]
+    worlds = [task.make_world(rng) for rng in rngs]
+    steps = 0
+    start = time.perf_counter()
+    for world, rng in zip(worlds, rngs):
+        steps += compiled.run(world, rng=rng, budget=30, record=False).steps
+    seconds = time.perf_counter() - start
+    # Random genomes stand in for early generations: long, aimless episodes.
+    import numpy as np
+
+    rng = np.random.default_rng(0)
+    randoms = [CompiledFsa(genome_to_fsa(random_genome(task.library.specs, rng=rng, n_states=12)),
+                           task.library) for _ in range(200)]
+    r_steps = 0
+    start = time.perf_counter()
+    for k in range(episodes):
+        r = make_rng(1, k)
+        r_steps += randoms[k % 200].run(task.make_world(r), rng=r, budget=30, record=False).steps
+    r_seconds = time.perf_counter() - start
+    return {"episodes": episodes, "steps_per_s": steps / seconds, "episodes_per_s": episodes / seconds,
+            "mean_steps": steps / episodes, "random_fsa_steps_per_s": r_steps / r_seconds,
+            "random_fsa_episodes_per_s": episodes / r_seconds, "random_fsa_mean_steps": r_steps / episodes}
+
+
+def _job_batch(_: int) -> float:
+    """CPU seconds of one fixed batch of breed-and-evaluate jobs (for the capacity probe)."""
+    task = get_task("grasp")
+    config = make_config({"population": 100, "trials": 10}, source="bench",
+                         base=make_config(task.defaults, source="bench"))
+    engine = Engine(task, config, seed=1, executor=make_executor(1))
+    jobs = [Job(0, i) for i in range(100)]
+    start = time.process_time()
+    for _ in range(3):
+        [engine.breeder(job) for job in jobs]
+    return time.process_time() - start
+
+
+def bench_capacity() -> dict:
+    """How much of a second core this machine really gives this workload.
+
+    The same batch runs in one process, then in two processes at once; capacity is
+    2 * alone / together (2.0 is two full cores, 1.0 no gain at all).
+    """
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("forkserver")
+    with ctx.Pool(1) as pool:
+        pool.map(_job_batch, [0])
+        alone = pool.map(_job_batch, [0])[0]
+    with ctx.Pool(2) as pool:
+        pool.map(_job_batch, [0, 1])
+        together = max(pool.map(_job_batch, [0, 1]))
+    return {"alone_cpu_s": alone, "together_cpu_s": together, "capacity": 2 * alone / together}
+
+
+def bench_ga(workers: int, trials: int, generations: int, population: int) -> dict:
+    task = get_task("grasp")
+    config = make_config({"population": population, "generations": generations, "trials": trials,
+                          "target_fitness": None, "stall_generations": None}, source="bench",
+                          base=make_config(task.defaults, source="bench"))
+    with make_executor(workers) as executor:
+        engine = Engine(task, config, seed=1, executor=executor)
+        executor.map(engine.breeder, [Job(0, i) for i in range(2 * workers)])  # start workers, warm caches
+        start = time.perf_counter()
+        state = engine.initial_state()
+        while not state.finished:
+            state = engine._generation(state)
+        seconds = time.perf_counter() - start
+    evaluations = generations * population
+    steps = sum(row["mean_episode_steps"] for row in state.history) / len(state.history)
+    return {"workers": workers, "trials": trials, "generations": generations, "population": population,
+            "seconds": seconds, "evaluations_per_s": evaluations / seconds,
+            "episodes_per_s": evaluations * trials / seconds, "mean_episode_steps": steps,
+            "vs_original": evaluations / seconds / ORIGINAL_EVALS_PER_S}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="smaller runs (a smoke test)")
+    args = parser.parse_args()
+    scale = 0.1 if args.quick else 1.0
+    result = {"machine": machine(), "interpreter": bench_episodes(int(20000 * scale)),
+              "capacity": bench_capacity(), "ga": []}
+    for trials in (1, 10):
+        for workers in (1, 2):
+            gens = max(2, int((200 if trials == 1 else 40) * scale))
+            result["ga"].append(bench_ga(workers, trials, gens, 100))
+    out = ROOT / "bench" / "results" / "engine.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(result, indent=2) + "\n")
+    m, i = result["machine"], result["interpreter"]
+    print(f"machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}")
+    print(f"interpreter, evolved grasp FSA: {i['steps_per_s']:,.0f} steps/s, {i['episodes_per_s']:,.0f} "
+          f"episodes/s ({i['mean_steps']:.1f} steps each)")
+    print(f"interpreter, random FSAs:       {i['random_fsa_steps_per_s']:,.0f} steps/s, "
+          f"{i['random_fsa_episodes_per_s']:,.0f} episodes/s ({i['random_fsa_mean_steps']:.1f} steps each)")
+    c = result["capacity"]
+    print(f"parallel capacity of this machine for this workload: {c['capacity']:.2f} cores of 2 "
+          f"(one batch alone {c['alone_cpu_s']:.2f} CPU s, two at once {c['together_cpu_s']:.2f} CPU s each)")
+    print("whole GA on 'grasp' (population 100, GA overhead included):")
+    print("  trials  workers  evaluations/s  episodes/s  steps/episode  vs original (154/s)")
+    for row in result["ga"]:
+        print(f"  {row['trials']:>6}  {row['workers']:>7}  {row['evaluations_per_s']:>13,.0f}  "
+              f"{row['episodes_per_s']:>10,.0f}  {row['mean_episode_steps']:>13.1f}  {row['vs_original']:>8.1f}x")
+    print(f"wrote {out.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()

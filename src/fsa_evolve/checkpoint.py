@@ -1,0 +1,123 @@
+"""Checkpoints: the whole state of a run between two generations, as checksummed JSON.
+
+Not a pickle: a checkpoint outlives the code that wrote it and can be read by anything.
+It is written atomically, and refused whole (never half-loaded) when it is truncated,
+edited, of another format or version, or made by a different run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.errors import InputError
+from fsa_evolve.genome import check_genome, from_data
+from fsa_evolve.inputs import read_text
+from fsa_evolve.skills import SkillSpec
+
+FORMAT = "fsa_evolve.checkpoint"
+VERSION = 1
+
+
+@dataclass
+class Best:
+    genome: dict[str, Any]  # genome data (fsa_evolve.genome.to_data)
+    fitness: float
+    successes: int
+    generation: int
+
+
+@dataclass
+class RunState:
+    """Everything needed to continue a run exactly, taken after generation ``generation``."""
+
+    generation: int  # the last generation evaluated; -1 before the first
+    population: list[dict[str, Any]]  # genome data
+    scores: list[list[float]]  # per individual: mean trial fitness, successes, steps, states
+    rng_state: dict[str, Any]  # of the parent-selection Generator
+    best: Best | None = None
+    stall: int = 0
+    history: list[dict[str, Any]] = field(default_factory=list)
+    finished: bool = False
+    stop_reason: str | None = None
+
+
+def _digest(payload: dict[str, Any]) -> str:
+    text = json.dumps(payload, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+def save_checkpoint(path: str | Path, run: dict[str, Any], state: RunState) -> None:
+    best = state.best
+    payload = {
+        "run": run,
+        "generation": state.generation,
+        "population": state.population,
+        "scores": state.scores,
+        "rng_state": state.rng_state,
+        "best": None if best is None else {
+            "genome": best.genome, "fitness": best.fitness,
+            "successes": best.successes, "generation": best.generation,
+        },
+        "stall": state.stall,
+        "history": state.history,
+        "finished": state.finished,
+        "stop_reason": state.stop_reason,
+    }
+    document = {"format": FORMAT, "version": VERSION, "sha256": _digest(payload), "payload": payload}
+    write_atomic(path, json.dumps(document, separators=(",", ":")))
+
+
+def load_checkpoint(
+    path: str | Path, *, run: dict[str, Any], specs: dict[str, SkillSpec]
+) -> RunState:
+    """The state in ``path``, which must have been written by a run identical to ``run``."""
+    source = str(path)
+    text = read_text(path, what="checkpoint")
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise InputError(source, f"not a checkpoint, or a truncated one: invalid JSON at char {exc.pos}") \
+            from None
+    if not isinstance(document, dict) or document.get("format") != FORMAT:
+        raise InputError(source, f"not an fsa_evolve checkpoint (format should be '{FORMAT}')")
+    if document.get("version") != VERSION:
+        raise InputError(source, f"checkpoint version {document.get('version')!r} is not supported; "
+                         f"this fsa_evolve reads version {VERSION}")
+    payload = document.get("payload")
+    if not isinstance(payload, dict) or document.get("sha256") != _digest(payload):
+        raise InputError(source, "corrupt checkpoint: its checksum does not match its content")
+    if payload.get("run") != run:
+        theirs = payload.get("run") or {}
+        diff = sorted(k for k in set(theirs) | set(run) if theirs.get(k) != run.get(k))
+        if "config" in diff:
+            a, b = theirs.get("config") or {}, run.get("config") or {}
+            diff = [k for k in diff if k != "config"] + sorted(
+                f"config.{k}" for k in set(a) | set(b) if a.get(k) != b.get(k))
+        raise InputError(source, "the checkpoint belongs to a different run (differs in "
+                         f"{', '.join(diff)}); resume with the arguments it was started with")
+    try:
+        best_data = payload["best"]
+        best = None if best_data is None else Best(
+            best_data["genome"], float(best_data["fitness"]),
+            int(best_data["successes"]), int(best_data["generation"]))
+        state = RunState(
+            generation=int(payload["generation"]), population=list(payload["population"]),
+            scores=[list(s) for s in payload["scores"]], rng_state=payload["rng_state"], best=best,
+            stall=int(payload["stall"]), history=list(payload["history"]),
+            finished=bool(payload["finished"]), stop_reason=payload["stop_reason"],
+        )
+        genomes = [from_data(g) for g in state.population + ([best.genome] if best else [])]
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        raise InputError(source, f"malformed checkpoint: {type(exc).__name__} {exc}") from None
+    for i, genome in enumerate(genomes):
+        problems = check_genome(genome, specs)
+        if problems:
+            raise InputError(source, f"malformed checkpoint: genome {i}: {problems[0]}")
+    if len(state.scores) != len(state.population):
+        raise InputError(source, "malformed checkpoint: scores and population differ in length")
+    return state

@@ -1,0 +1,263 @@
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks.
+
+Every bad argument or file ends in one line on stderr and exit status 2; Ctrl-C ends an
+evolution with status 130 and its last checkpoint intact.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import NoReturn, Sequence
+
+from fsa_evolve import __version__
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.checkpoint import load_checkpoint
+from fsa_evolve.config import EvolutionConfig, load_config_file, make_config
+from fsa_evolve.draw import describe_params, render, to_dot
+from fsa_evolve.engine import Engine, RunResult
+from fsa_evolve.errors import FsaEvolveError, InputError
+from fsa_evolve.evaluation import TrialBatch, spans, summarise
+from fsa_evolve.executors import collect, make_executor
+from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
+from fsa_evolve.tasks import Task, get_task, task_names
+
+EXIT_USAGE = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _whole_number(minimum: int, meaning: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"{value} is {meaning}")
+        return value
+
+    return parse
+
+
+_positive = _whole_number(1, "below 1")
+_seed = _whole_number(0, "negative; seeds are 0 or more")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="fsa-evolve", description="Evolve finite state automata of robot skills.")
+    parser.add_argument("--version", action="version", version=f"fsa-evolve {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("evolve", help="evolve an FSA for a task")
+    p.add_argument("--task", default="grasp", help="task name (see 'fsa-evolve tasks'); default grasp")
+    p.add_argument("--seed", type=_seed, default=1, help="the one seed that decides the run; default 1")
+    p.add_argument("--generations", type=_positive, help="generation cap")
+    p.add_argument("--population", type=_positive, help="individuals per generation")
+    p.add_argument("--trials", type=_positive, help="scenarios per evaluation")
+    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+    p.add_argument("--config", help="YAML file of evolution settings (see config/)")
+    p.add_argument("--out", help="run directory; default a new runs/<task>-s<seed>-NNN")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+
+    p = sub.add_parser("evaluate", help="success rate of an FSA file on fresh scenarios")
+    p.add_argument("fsa", help="FSA parameter file (YAML)")
+    p.add_argument("--task", help="task; default the file's own")
+    p.add_argument("--trials", type=_positive, default=200, help="scenarios; default 200")
+    p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
+    p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
+    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("show", help="print or draw an FSA file")
+    p.add_argument("fsa", help="FSA parameter file (YAML)")
+    p.add_argument("--task", help="task whose skills the file uses; default the file's own")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--dot", action="store_true", help="print Graphviz DOT")
+    group.add_argument("--png", metavar="OUT", help="draw to a PNG file")
+    group.add_argument("--svg", metavar="OUT", help="draw to an SVG file")
+
+    sub.add_parser("tasks", help="list the tasks and their skills")
+    return parser
+
+
+def _strip_ros_args(argv: Sequence[str]) -> list[str]:
+    # rosrun and roslaunch append remappings such as __name:=evolve; they are not ours.
+    return [arg for arg in argv if ":=" not in arg]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
+    try:
+        return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
+                "tasks": cmd_tasks}[args.command](args)
+    except FsaEvolveError as exc:
+        print(f"fsa-evolve: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+def evolve_main(argv: Sequence[str] | None = None) -> int:
+    """``rosrun fsa_evolve evolve.py ARGS`` is ``fsa-evolve evolve ARGS``."""
+    return main(["evolve", *(sys.argv[1:] if argv is None else argv)])
+
+
+# --- evolve -----------------------------------------------------------------------------------
+
+
+def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
+    config = make_config(task.defaults, source=f"task '{task.name}' defaults")
+    if args.config:
+        config = load_config_file(args.config, base=config)
+    for key in ("generations", "population", "trials"):
+        value = getattr(args, key)
+        if value is not None:
+            config = make_config({key: value}, source=f"--{key}", base=config)
+    return config
+
+
+def _new_run_dir(task: str, seed: int) -> Path:
+    for n in range(1, 10_000):
+        candidate = Path("runs") / f"{task}-s{seed}-{n:03d}"
+        if not candidate.exists():
+            return candidate
+    raise FsaEvolveError("runs/ is full; pass --out")
+
+
+def cmd_evolve(args: argparse.Namespace) -> int:
+    task = get_task(args.task)
+    config = resolve_config(task, args)
+    if args.resume and not args.out:
+        raise InputError("--resume", "name the run directory to continue with --out")
+    out = Path(args.out) if args.out else _new_run_dir(task.name, args.seed)
+    checkpoint = out / "checkpoint.json"
+    if args.resume and not checkpoint.exists():
+        raise InputError(str(out), "no checkpoint.json here to resume from")
+    if not args.resume and (checkpoint.exists() or (out / "best.yaml").exists()):
+        raise InputError(str(out), "already holds a run; pass --resume to continue it, or another --out")
+    out.mkdir(parents=True, exist_ok=True)
+
+    from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ProgressReporter, \
+        StatisticsReporter
+
+    with make_executor(args.workers) as executor:
+        engine = Engine(task, config, seed=args.seed, executor=executor)
+        state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
+        write_atomic(out / "run.json", json.dumps(engine.identity, indent=2) + "\n")
+        engine.reporters = [
+            ProgressReporter(config.generations),
+            StatisticsReporter(out / "stats.jsonl"),
+            BestFsaReporter(out / "best.yaml", task=task.name, seed=args.seed),
+            CheckpointReporter(checkpoint, engine.identity),
+        ]
+        started = time.perf_counter()
+        try:
+            result = engine.run(state)
+        except KeyboardInterrupt:
+            print(f"\nfsa-evolve: interrupted; the last checkpoint is {checkpoint}. Continue with the "
+                  f"same arguments and --out {out} --resume", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        seconds = time.perf_counter() - started
+    _finish_run(out, task, result, seconds, resumed=args.resume)
+    return 0
+
+
+def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool) -> None:
+    from fsa_evolve.plots import plot_fitness
+
+    pictures = [plot_fitness(result.history, out / "fitness.png", title=f"task {task.name}")]
+    try:
+        pictures.append(render(to_dot(result.best, task.library.specs, title="best FSA"), out / "best.png"))
+    except FsaEvolveError as exc:
+        print(f"fsa-evolve: note: no drawing of the FSA: {exc}", file=sys.stderr)
+    c = result.confirmation
+    summary = {
+        "task": task.name, "generations": result.generations, "evaluations": result.evaluations,
+        "stop_reason": result.stop_reason, "best_fitness": result.best_fitness,
+        "states": len(result.best), "confirmation": c, "seconds": seconds, "resumed": resumed,
+    }
+    write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    low, high = c["success_rate_ci95"]
+    best = out / "best.yaml"
+    print(f"evolved an FSA for task '{task.name}': {result.generations} generations "
+          f"(stopped: {result.stop_reason}), {result.evaluations} evaluations, {seconds:.1f} s")
+    print(f"confirmed on {c['trials']} fresh scenarios: {c['success_rate']:.0%} success "
+          f"(95 % CI {low:.0%} to {high:.0%}), {len(result.best)} states")
+    print(f"  FSA file:    {best}")
+    print(f"  statistics:  {out / 'stats.jsonl'}")
+    print(f"  pictures:    {', '.join(str(p) for p in pictures)}")
+    print("next:")
+    print(f"  fsa-evolve show {best}             # print it (--png FILE draws it)")
+    print(f"  fsa-evolve evaluate {best} --trials 500")
+    print(f"  rosparam load {best} /fsa          # put it on a ROS parameter server")
+
+
+# --- evaluate, show, tasks --------------------------------------------------------------------
+
+
+def _load(path: str, task_name: str | None):
+    document = read_fsa_document(path)
+    name = task_name or document.get("task")
+    if not isinstance(name, str):
+        raise InputError(path, "the file names no task; pass --task", "task")
+    task = get_task(name, source="--task" if task_name else f"{path}: task")
+    return task, parse_fsa(document, task.library.specs, source=path)
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    task, fsa = _load(args.fsa, args.task)
+    budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
+    batch = TrialBatch(task.name, fsa, args.seed, budget)
+    with make_executor(args.workers) as executor:
+        summary = summarise(collect(executor.map(batch, spans(args.trials, args.workers * 4))))
+    summary = {"fsa": args.fsa, "task": task.name, "seed": args.seed, "budget": budget, **summary}
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    low, high = summary["success_rate_ci95"]
+    print(f"{args.fsa} on task '{task.name}', {summary['trials']} scenarios (seed {args.seed}):")
+    print(f"  success rate  {summary['success_rate']:.1%} ({summary['successes']}/{summary['trials']}), "
+          f"95 % CI {low:.1%} to {high:.1%}")
+    print(f"  mean fitness  {summary['mean_fitness']:.4f} (0 is a clean success; lower is better)")
+    print(f"  mean steps    {summary['mean_steps']:.1f} of {budget}")
+    print("  outcomes      " + ", ".join(f"{k} {v}" for k, v in summary["outcomes"].items()))
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    task, fsa = _load(args.fsa, args.task)
+    specs = task.library.specs
+    if args.dot:
+        print(to_dot(fsa, specs), end="")
+        return 0
+    if args.png or args.svg:
+        out = render(to_dot(fsa, specs, title=Path(args.fsa).name), args.png or args.svg)
+        print(f"wrote {out}")
+        return 0
+    print(f"{args.fsa}: task '{task.name}', {len(fsa)} states, start {fsa.start}, "
+          f"outcomes {', '.join(fsa.outcomes)}")
+    for state in fsa.states:
+        params = ", ".join(describe_params(state.params, specs[state.skill], limit=4))
+        print(f"  {state.name}  [{state.skill}{': ' + params if params else ''}]")
+        for outcome, target in state.transitions:
+            print(f"      {outcome} -> {target}")
+    return 0
+
+
+def cmd_tasks(args: argparse.Namespace) -> int:
+    for name in task_names():
+        task = get_task(name)
+        print(f"{name}: {task.description}")
+        print(f"  machine outcomes: {', '.join(task.outcomes)} (and timeout)")
+        for spec in task.library.specs.values():
+            params = ", ".join(f"{p.name} {p.lo:g}..{p.hi:g}{(' ' + p.unit) if p.unit else ''}"
+                               for p in spec.params)
+            print(f"  {spec.name}: outcomes {', '.join(spec.outcomes)}" + (f"; params {params}" if params else ""))
+    return 0
+

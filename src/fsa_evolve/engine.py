@@ -1,0 +1,250 @@
+"""The generational GA: select, breed and evaluate, report, stop; reporters see it all, it prints nothing.
+
+One seed decides a run. The main process only selects parents, with one Generator that the
+checkpoint carries. Each child is a job for the executor: bred from its parents with its own
+stream ``(seed, VARIATION, generation, index)``, then evaluated on the generation's scenarios
+``(seed, EVOLVE, generation, trial)``. So breeding and evaluation both spread over workers,
+and a run gives the same result, bit for bit, on 1 worker or many, and after any resume.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol, Sequence
+
+import numpy as np
+
+from fsa_evolve.checkpoint import Best, RunState
+from fsa_evolve.config import EvolutionConfig
+from fsa_evolve.evaluation import CONFIRM_STREAM, ENGINE_STREAM, FINAL_STREAM, VARIATION_STREAM, \
+    GenerationEvaluator, TrialBatch, make_rng, spans, summarise
+from fsa_evolve.executors import Executor, collect
+from fsa_evolve.fsa import SkillFsa
+from fsa_evolve.genome import from_data, genome_to_fsa, random_genome, to_data
+from fsa_evolve.operators import SELECTIONS, crossover_subgraph, mutate
+from fsa_evolve.tasks import Task, get_task
+
+CONFIRM_TRIALS = 100  # fresh scenarios on which a candidate champion is re-tested
+FINALISTS = 5  # best-so-far and the last generation's leaders, re-tested at the end
+
+GenomeData = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class RunResult:
+    best: SkillFsa
+    best_fitness: float  # the fitness evolution saw (with the size penalty)
+    confirmation: dict[str, Any]  # summary of the champion's confirmation trials
+    generations: int
+    evaluations: int
+    stop_reason: str
+    history: list[dict[str, Any]]
+
+
+class Reporter(Protocol):
+    def on_start(self, state: RunState) -> None: ...
+
+    def on_generation(self, stats: dict[str, Any], state: RunState) -> None: ...
+
+    def on_checkpoint(self, state: RunState) -> None: ...
+
+    def on_finished(self, result: RunResult) -> None: ...
+
+
+@dataclass(frozen=True)
+class Job:
+    """One child of generation ``generation``: no parents (random), one, or two (crossover)."""
+
+    generation: int
+    index: int
+    parents: tuple[GenomeData, ...] = ()
+    elite: bool = False  # carried over unchanged, and tested again on this generation's scenarios
+
+
+@dataclass(frozen=True)
+class Breeder:
+    """``Job -> (child genome data, (mean fitness, successes, steps), states)``; runs in workers."""
+
+    task: str
+    seed: int
+    config: EvolutionConfig
+
+    def __call__(self, job: Job) -> tuple[GenomeData, tuple[float, int, int], int]:
+        config = self.config
+        task = get_task(self.task)
+        specs = task.library.specs
+        rng = make_rng(self.seed, VARIATION_STREAM, job.generation, job.index)
+        if not job.parents:
+            genome = random_genome(specs, rng=rng, n_states=config.initial_states, outcomes=task.outcomes)
+            data = to_data(genome)
+        else:
+            parent = from_data(job.parents[0])
+            genome = parent
+            if not job.elite:
+                if len(job.parents) == 2:
+                    genome = crossover_subgraph(parent, from_data(job.parents[1]), rng=rng, config=config,
+                                                specs=specs)[0]
+                genome = mutate(genome, rng=rng, config=config, specs=specs)
+            data = job.parents[0] if genome is parent else to_data(genome)
+        evaluator = GenerationEvaluator(self.task, self.seed, config.trials, config.budget)
+        return data, evaluator((genome_to_fsa(genome), job.generation)), len(genome)
+
+
+class Engine:
+    def __init__(
+        self,
+        task: Task,
+        config: EvolutionConfig,
+        *,
+        seed: int,
+        executor: Executor,
+        reporters: Sequence[Reporter] = (),
+    ) -> None:
+        self.task = task
+        self.config = config
+        self.seed = seed
+        self.executor = executor
+        self.reporters = list(reporters)
+        self.specs = task.library.specs
+        self.breeder = Breeder(task.name, seed, config)
+
+    @property
+    def identity(self) -> dict[str, Any]:
+        """What makes two runs the same run (a checkpoint must match it to be resumed)."""
+        return {"task": self.task.name, "seed": self.seed, "config": self.config.to_dict()}
+
+    def initial_state(self) -> RunState:
+        return RunState(generation=-1, population=[], scores=[],
+                        rng_state=make_rng(self.seed, ENGINE_STREAM).bit_generator.state)
+
+    def run(self, state: RunState | None = None) -> RunResult:
+        state = self.initial_state() if state is None else state
+        for reporter in self.reporters:
+            reporter.on_start(state)
+            if state.generation < 0:
+                reporter.on_checkpoint(state)
+        while not state.finished:
+            state = self._generation(state)
+            for reporter in self.reporters:
+                reporter.on_checkpoint(state)
+        result = self._finish(state)
+        for reporter in self.reporters:
+            reporter.on_finished(result)
+        return result
+
+    def fitness(self, state: RunState) -> np.ndarray:
+        """Mean trial fitness plus the size penalty: what selection minimises."""
+        return np.array([s[0] + self.config.size_penalty * s[3] for s in state.scores])
+
+    def _jobs(self, state: RunState, rng: np.random.Generator) -> list[Job]:
+        config = self.config
+        g = state.generation + 1
+        if state.generation < 0:
+            return [Job(0, i) for i in range(config.population)]
+        population = state.population
+        fitness = self.fitness(state)
+        order = np.argsort(fitness, kind="stable")
+        jobs = [Job(g, i, (population[int(order[i])],), elite=True) for i in range(config.elitism)]
+        select = SELECTIONS[config.selection]
+        while len(jobs) < config.population:
+            i = select(fitness, rng=rng, size=config.tournament_size)
+            if rng.random() < config.p_crossover:
+                j = select(fitness, rng=rng, size=config.tournament_size)
+                parents: tuple[GenomeData, ...] = (population[i], population[j])
+            else:
+                parents = (population[i],)
+            jobs.append(Job(g, len(jobs), parents))
+        return jobs
+
+    def _generation(self, state: RunState) -> RunState:
+        config = self.config
+        rng = np.random.Generator(np.random.PCG64())
+        rng.bit_generator.state = state.rng_state
+        jobs = self._jobs(state, rng)
+        g = jobs[0].generation
+        results = self.executor.map(self.breeder, jobs)
+        population = [r[0] for r in results]
+        scores = [[r[1][0], r[1][1], r[1][2], r[2]] for r in results]
+        evaluated = RunState(g, population, scores, rng.bit_generator.state, state.best, state.stall,
+                             state.history)
+        fitness = self.fitness(evaluated)
+        sizes = np.array([s[3] for s in scores], dtype=float)
+        b = int(np.argmin(fitness))
+        best, stall = state.best, state.stall
+        if best is None or fitness[b] < best.fitness:
+            best, stall = Best(population[b], float(fitness[b]), int(scores[b][1]), g), 0
+        else:
+            stall += 1
+        done = len(state.history) + 1
+        stats = {
+            "generation": g,
+            "evaluations": done * config.population,
+            "episodes": done * config.population * config.trials,
+            "best": float(fitness[b]),
+            "mean": float(fitness.mean()),
+            "std": float(fitness.std()),
+            "median": float(np.median(fitness)),
+            "worst": float(fitness.max()),
+            "best_success_rate": scores[b][1] / config.trials,
+            "mean_success_rate": float(np.mean([s[1] for s in scores])) / config.trials,
+            "mean_episode_steps": sum(s[2] for s in scores) / (config.population * config.trials),
+            "best_size": int(sizes[b]),
+            "mean_size": float(sizes.mean()),
+            "best_so_far": best.fitness,
+            "stall": stall,
+        }
+        stop = None
+        if config.target_fitness is not None and fitness[b] <= config.target_fitness:
+            # A few noisy trials can flatter a genome: it must hold the target on fresh scenarios.
+            summary = self.confirm(genome_to_fsa(from_data(population[b])), CONFIRM_TRIALS,
+                                   (CONFIRM_STREAM, g))
+            confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
+            stats["confirmed"] = float(confirmed)
+            if confirmed <= config.target_fitness:
+                stop = "target"
+        if stop is None and config.stall_generations is not None and stall >= config.stall_generations:
+            stop = "stall"
+        if stop is None and g + 1 >= config.generations:
+            stop = "generations"
+        new = RunState(g, population, scores, evaluated.rng_state, best, stall, state.history + [stats],
+                       stop is not None, stop)
+        for reporter in self.reporters:
+            reporter.on_generation(stats, new)
+        return new
+
+    def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...]) -> dict[str, Any]:
+        batch = TrialBatch(self.task.name, fsa, self.seed, self.config.budget, key)
+        parts = self.executor.map(batch, spans(trials, self.executor.workers))
+        return summarise(collect(parts))
+
+    def _finish(self, state: RunState) -> RunResult:
+        """Re-test the best-so-far and the last generation's leaders on fresh scenarios.
+
+        Evolution's fitness is a mean over a few noisy trials, so its best-so-far is biased
+        towards lucky genomes; the champion is the finalist with the best confirmed fitness.
+        """
+        assert state.best is not None
+        order = np.argsort(self.fitness(state), kind="stable")
+        finalists = [state.best.genome]
+        for i in order:
+            if len(finalists) == FINALISTS:
+                break
+            if state.population[int(i)] not in finalists:
+                finalists.append(state.population[int(i)])
+        scored = []
+        for data in finalists:
+            genome = from_data(data)
+            fsa = genome_to_fsa(genome)
+            summary = self.confirm(fsa, CONFIRM_TRIALS, (FINAL_STREAM,))
+            scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
+                           fsa, summary))
+        _, _, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
+        return RunResult(
+            best=champion,
+            best_fitness=state.best.fitness,
+            confirmation=summary,
+            generations=len(state.history),
+            evaluations=len(state.history) * self.config.population,
+            stop_reason=state.stop_reason or "generations",
+            history=state.history,
+        )

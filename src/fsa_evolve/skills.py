@@ -1,0 +1,116 @@
+"""Skills: declared capabilities (name, outcomes, parameters) and swappable implementations.
+
+A ``SkillSpec`` is what an FSA file may name; a ``Skill`` is one implementation of it
+(symbolic, Drake, ROS). An FSA file names only specs, so any implementation that
+declares the same spec runs it: the paper's component replacement.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
+
+from fsa_evolve.errors import SkillError
+
+Outcome = str
+Blackboard = dict[str, Any]
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One real parameter: the genome holds p in [0, 1]; the skill sees lo + (hi - lo) * p."""
+
+    name: str
+    lo: float
+    hi: float
+    unit: str = ""
+    doc: str = ""
+
+    def value(self, p: float) -> float:
+        return self.lo + (self.hi - self.lo) * p
+
+
+@dataclass(frozen=True)
+class SkillSpec:
+    """A skill as FSA files and the GA see it: its outcomes and its parameters."""
+
+    name: str
+    outcomes: tuple[Outcome, ...]
+    params: tuple[ParamSpec, ...] = ()
+    doc: str = ""
+
+    def __post_init__(self) -> None:
+        if not self.outcomes:
+            raise ValueError(f"skill {self.name!r} declares no outcomes")
+        if len(set(self.outcomes)) != len(self.outcomes):
+            raise ValueError(f"skill {self.name!r} declares an outcome twice: {self.outcomes}")
+
+    @property
+    def n_params(self) -> int:
+        return len(self.params)
+
+    def values(self, params: Iterable[float]) -> tuple[float, ...]:
+        """Map genome parameters in [0, 1] to the skill's own ranges."""
+        return tuple(spec.value(p) for spec, p in zip(self.params, params))
+
+
+# run(values, world, blackboard, rng) -> outcome
+SkillFunction = Callable[[tuple[float, ...], Any, Blackboard, np.random.Generator], Outcome]
+
+
+@dataclass(frozen=True)
+class Skill:
+    """One implementation of a spec; ``run`` returns one of the spec's outcomes."""
+
+    spec: SkillSpec
+    run: SkillFunction
+    backend: str = "symbolic"
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+
+@dataclass(frozen=True)
+class SkillLibrary:
+    """The skills a task offers, by name, all of one backend."""
+
+    skills: Mapping[str, Skill] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, skills: Iterable[Skill]) -> "SkillLibrary":
+        table: dict[str, Skill] = {}
+        for skill in skills:
+            if skill.name in table:
+                raise ValueError(f"skill {skill.name!r} is registered twice")
+            table[skill.name] = skill
+        return cls(table)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(self.skills)
+
+    @property
+    def specs(self) -> dict[str, SkillSpec]:
+        return {name: skill.spec for name, skill in self.skills.items()}
+
+    def __getitem__(self, name: str) -> Skill:
+        return self.skills[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.skills
+
+    def replace(self, skill: Skill) -> "SkillLibrary":
+        """Swap one implementation for another of the same spec (component replacement)."""
+        old = self.skills.get(skill.name)
+        if old is None:
+            raise SkillError(f"no skill {skill.name!r} to replace; skills: {', '.join(self.names)}")
+        if old.spec.outcomes != skill.spec.outcomes or old.spec.n_params != skill.spec.n_params:
+            raise SkillError(
+                f"replacement for {skill.name!r} declares outcomes {skill.spec.outcomes} and "
+                f"{skill.spec.n_params} parameters; the FSA files expect {old.spec.outcomes} "
+                f"and {old.spec.n_params}"
+            )
+        return SkillLibrary({**self.skills, skill.name: skill})

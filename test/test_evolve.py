@@ -1,0 +1,217 @@
+"""The engine and the evolve command: reproducibility, checkpoints, kill and resume, bad input."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import assert_one_line_error, cli
+from fsa_evolve.checkpoint import load_checkpoint, save_checkpoint
+from fsa_evolve.config import make_config
+from fsa_evolve.engine import Engine
+from fsa_evolve.errors import InputError
+from fsa_evolve.executors import SerialExecutor
+from fsa_evolve.tasks import get_task
+
+SMALL = ["--task", "grasp", "--generations", "12", "--population", "30", "--trials", "4"]
+
+
+def outputs(run: Path) -> dict[str, bytes]:
+    return {name: (run / name).read_bytes() for name in ("best.yaml", "stats.jsonl", "run.json")}
+
+
+def test_the_same_seed_gives_the_same_run_in_process() -> None:
+    task = get_task("grasp")
+    config = make_config({"population": 20, "generations": 6, "trials": 3}, source="test")
+    runs = [Engine(task, config, seed=s, executor=SerialExecutor()).run() for s in (3, 3, 4)]
+    assert runs[0].history == runs[1].history
+    assert runs[0].best == runs[1].best
+    assert runs[0].history != runs[2].history
+
+
+def test_one_worker_and_two_workers_give_identical_files(tmp_path: Path) -> None:
+    one, two = tmp_path / "one", tmp_path / "two"
+    cli("evolve", *SMALL, "--seed", "9", "--out", str(one), "--workers", "1", check=True)
+    cli("evolve", *SMALL, "--seed", "9", "--out", str(two), "--workers", "2", check=True)
+    assert outputs(one) == outputs(two)
+    rows = [json.loads(line) for line in (one / "stats.jsonl").read_text().splitlines()]
+    assert [r["generation"] for r in rows] == list(range(len(rows)))
+    assert (one / "fitness.png").read_bytes().startswith(b"\x89PNG")
+    assert (one / "best.png").read_bytes().startswith(b"\x89PNG")
+
+
+LONG = ["--task", "grasp", "--generations", "60", "--population", "100", "--trials", "10"]
+
+
+@pytest.fixture(scope="module")
+def endless_config(tmp_path_factory) -> Path:
+    """No target and no stall rule: a run that goes all its generations, long enough to kill."""
+    path = tmp_path_factory.mktemp("config") / "endless.yaml"
+    path.write_text("target_fitness: null\nstall_generations: null\n")
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference_run(tmp_path_factory, endless_config) -> Path:
+    out = tmp_path_factory.mktemp("reference") / "run"
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), check=True)
+    return out
+
+
+def _start(out: Path, config: Path, *extra: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fsa_evolve", "evolve", *LONG, "--seed", "21",
+                             "--config", str(config), "--out", str(out), *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+
+
+def _wait_for_generation(out: Path, at_least: int, proc: subprocess.Popen, timeout: float = 120) -> int:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, "the run ended before it could be interrupted"
+        try:
+            generation = json.loads((out / "checkpoint.json").read_text())["payload"]["generation"]
+        except (FileNotFoundError, json.JSONDecodeError, KeyError):
+            generation = -1
+        if generation >= at_least:
+            return generation
+        time.sleep(0.01)
+    raise AssertionError("no checkpoint appeared in time")
+
+
+def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endless_config, reference_run) -> None:
+    out = tmp_path / "run"
+    for at_least, extra in ((3, ()), (20, ("--resume",))):
+        proc = _start(out, endless_config, *extra)
+        try:
+            _wait_for_generation(out, at_least, proc)
+            os.killpg(proc.pid, signal.SIGKILL)
+        finally:
+            proc.wait(timeout=30)
+        assert proc.returncode == -signal.SIGKILL
+        json.loads((out / "checkpoint.json").read_text())  # whole, never half-written
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
+        check=True)
+    assert outputs(out) == outputs(reference_run)
+
+
+def test_ctrl_c_keeps_the_checkpoint_and_says_how_to_resume(tmp_path, endless_config, reference_run) -> None:
+    out = tmp_path / "run"
+    proc = _start(out, endless_config)
+    try:
+        _wait_for_generation(out, 5, proc)
+        proc.send_signal(signal.SIGINT)
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130
+    assert "--resume" in stderr and "Traceback" not in stderr
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
+        check=True)
+    assert outputs(out) == outputs(reference_run)
+
+
+def test_resuming_a_finished_run_changes_nothing(tmp_path) -> None:
+    out = tmp_path / "run"
+    cli("evolve", *SMALL, "--out", str(out), check=True)
+    before = outputs(out)
+    cli("evolve", *SMALL, "--out", str(out), "--resume", check=True)
+    assert outputs(out) == before
+
+
+def _checkpointed_run(tmp_path: Path) -> Path:
+    out = tmp_path / "run"
+    cli("evolve", *SMALL, "--out", str(out), check=True)
+    return out
+
+
+@pytest.mark.parametrize("damage, message", [
+    (lambda text: text[: len(text) // 2], "truncated"),
+    (lambda text: text.replace('"generation":', '"generation":1', 1), "checksum does not match"),
+    (lambda text: '{"format": "pyevolve", "payload": {}}', "not an fsa_evolve checkpoint"),
+    (lambda text: text.replace('"version":1', '"version":99', 1), "version 99 is not supported"),
+    (lambda text: "", "truncated"),
+])
+def test_a_damaged_checkpoint_is_refused_whole(tmp_path, damage, message) -> None:
+    out = _checkpointed_run(tmp_path)
+    checkpoint = out / "checkpoint.json"
+    checkpoint.write_text(damage(checkpoint.read_text()))
+    done = cli("evolve", *SMALL, "--out", str(out), "--resume")
+    assert_one_line_error(done, str(checkpoint), message)
+
+
+def test_a_checkpoint_of_another_run_is_refused(tmp_path) -> None:
+    out = _checkpointed_run(tmp_path)
+    done = cli("evolve", *SMALL[:-2], "--trials", "5", "--seed", "2", "--out", str(out), "--resume")
+    assert_one_line_error(done, "different run", "seed", "config.trials")
+
+
+def test_a_checkpoint_with_a_broken_genome_is_refused(tmp_path) -> None:
+    out = _checkpointed_run(tmp_path)
+    task = get_task("grasp")
+    engine = Engine(task, make_config({"population": 30, "generations": 12, "trials": 4},
+                                      source="t", base=make_config(task.defaults, source="t")),
+                    seed=1, executor=SerialExecutor())
+    state = load_checkpoint(out / "checkpoint.json", run=engine.identity, specs=engine.specs)
+    entry = next(e for e in state.population[0]["states"] if e[2])  # [id, skill, params, transitions]
+    entry[2] = [7.0] * len(entry[2])
+    save_checkpoint(out / "checkpoint.json", engine.identity, state)
+    with pytest.raises(InputError, match=f"genome 0: state {entry[0]} has a parameter outside"):
+        load_checkpoint(out / "checkpoint.json", run=engine.identity, specs=engine.specs)
+
+
+def test_an_existing_run_is_never_overwritten(tmp_path) -> None:
+    out = _checkpointed_run(tmp_path)
+    before = outputs(out)
+    assert_one_line_error(cli("evolve", *SMALL, "--out", str(out)), str(out), "already holds a run")
+    assert outputs(out) == before
+
+
+def test_without_out_each_run_gets_a_new_directory(tmp_path) -> None:
+    for _ in range(2):
+        cli("evolve", *SMALL, cwd=tmp_path, check=True)
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == ["grasp-s1-001", "grasp-s1-002"]
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (["evolve", "--population", "0"], ["--population", "below 1"]),
+    (["evolve", "--seed", "-3"], ["--seed", "negative"]),
+    (["evolve", "--workers", "many"], ["--workers", "'many' is not a whole number"]),
+    (["evolve", "--task", "juggle"], ["--task", "unknown task 'juggle'; tasks: grasp"]),
+    (["evolve", "--resume"], ["--resume", "--out"]),
+    (["evolve", "--population", "2", "--generations", "1"], ["elitism 2 must be below population 2"]),
+    (["fly"], ["invalid choice: 'fly'"]),
+    ([], ["required"]),
+    (["evaluate"], ["required: fsa"]),
+])
+def test_bad_arguments_are_one_line_and_status_2(tmp_path, args, fragments) -> None:
+    assert_one_line_error(cli(*args, cwd=tmp_path), *fragments)
+
+
+@pytest.mark.parametrize("text, fragments", [
+    ("popluation: 5\n", ["popluation", "unknown key 'popluation'; keys:"]),
+    ("trials: 2.5\n", ["trials", "not a whole number"]),
+    ("p_crossover: 1.5\n", ["p_crossover", "not a probability"]),
+    ("selection: lottery\n", ["selection", "tournament, roulette"]),
+    ("[1, 2]\n", ["a config is a mapping"]),
+    ("trials: [\n", ["line 2", "not valid YAML"]),
+])
+def test_a_bad_config_file_is_one_line(tmp_path, text, fragments) -> None:
+    config = tmp_path / "config.yaml"
+    config.write_text(text)
+    assert_one_line_error(cli("evolve", "--config", str(config), cwd=tmp_path), str(config), *fragments)
+
+
+def test_the_shipped_config_file_loads(tmp_path) -> None:
+    root = Path(__file__).resolve().parents[1]
+    done = cli("evolve", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
+               "--population", "10", "--out", str(tmp_path / "r"), check=True)
+    assert "evolved an FSA" in done.stdout

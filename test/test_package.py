@@ -1,0 +1,83 @@
+"""The package as users meet it: versions agree, the core stays free of ROS and Drake, and
+rosrun, roslaunch and the generated messages work against a real roscore."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from fsa_evolve import __version__
+from rosutil import roscore, stop_group
+
+ROOT = Path(__file__).resolve().parents[1]
+CORE = ["fsa_evolve", "fsa_evolve.cli", "fsa_evolve.engine", "fsa_evolve.operators", "fsa_evolve.genome",
+        "fsa_evolve.fsa_io", "fsa_evolve.reporters", "fsa_evolve.tasks.grasp", "fsa_evolve.draw",
+        "fsa_evolve.plots", "fsa_evolve.executors", "fsa_evolve.checkpoint"]
+
+
+def test_package_xml_and_python_agree_on_the_version() -> None:
+    xml = (ROOT / "package.xml").read_text()
+    assert re.search(r"<version>([^<]+)</version>", xml).group(1) == __version__
+
+
+def test_the_core_imports_neither_rospy_nor_pydrake() -> None:
+    code = ("import sys, importlib\n"
+            f"for m in {CORE!r}: importlib.import_module(m)\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('rospy', 'pydrake', 'rosgraph'))\n"
+            "print(bad)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
+
+
+def test_scripts_are_thin_shims() -> None:
+    for script in (ROOT / "scripts").glob("*.py"):
+        lines = [ln for ln in script.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
+        assert len(lines) == 2, script
+
+
+def test_the_console_entry_point_is_installed() -> None:
+    exe = shutil.which("fsa-evolve")
+    assert exe is not None, "fsa-evolve is not on PATH: source env.sh (make test does)"
+    done = subprocess.run([exe, "--version"], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == f"fsa-evolve {__version__}"
+
+
+def test_generated_messages_import_beside_the_package() -> None:
+    from fsa_evolve.msg import EvolutionStatus
+
+    msg = EvolutionStatus(task="grasp", generation=3, best_fitness=0.5)
+    assert (msg.task, msg.generation, msg.best_fitness) == ("grasp", 3, 0.5)
+    import fsa_evolve.cli
+
+    assert Path(fsa_evolve.cli.__file__).parent == ROOT / "src" / "fsa_evolve"
+
+
+@pytest.mark.ros
+def test_rosrun_evolve_runs_the_evolve_command(tmp_path) -> None:
+    out = tmp_path / "run"
+    done = subprocess.run(["rosrun", "fsa_evolve", "evolve.py", "--generations", "3", "--population", "10",
+                           "--trials", "2", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "evolved an FSA for task 'grasp'" in done.stdout
+    assert (out / "best.yaml").exists()
+
+
+@pytest.mark.ros
+def test_roslaunch_evolve_runs_a_node_against_a_real_master(tmp_path) -> None:
+    out = tmp_path / "run"
+    with roscore(tmp_path / "ros") as env:
+        proc = subprocess.Popen(["roslaunch", "fsa_evolve", "evolve.launch", f"out:={out}",
+                                 "args:=--generations 3 --population 10 --trials 2"],
+                                env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+        try:
+            log, _ = proc.communicate(timeout=120)
+        finally:
+            stop_group(proc)
+    assert "evolved an FSA for task 'grasp'" in log, log
+    assert (out / "best.yaml").exists() and (out / "checkpoint.json").exists()
