@@ -1,7 +1,7 @@
 # Evolution settings for the 'grasp' task (fsa-evolve evolve --task grasp --config config/grasp.yaml).
 # These are the task's built-in defaults written out; flags such as --population override them.
 population: 100
-generations: 150
+generations: 300
 elitism: 2
 selection: tournament      # or roulette
 tournament_size: 3
@@ -17,5 +17,5 @@ p_big_change: 0.25
 p_new_start: 0.05
 sigma: 0.05
 size_penalty: 0.002        # fitness added per state
-target_fitness: 0.08       # must also hold on 100 fresh scenarios before the run stops
-stall_generations: 50
+target_fitness: 0.04       # must also hold on 100 fresh scenarios before the run stops
+stall_generations: 80

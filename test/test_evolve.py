@@ -215,3 +215,12 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
     done = cli("evolve", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
                "--population", "10", "--out", str(tmp_path / "r"), check=True)
     assert "evolved an FSA" in done.stdout
+
+
+def test_the_shipped_config_file_is_the_task_defaults_written_out() -> None:
+    from fsa_evolve.config import EvolutionConfig, load_config_file
+
+    task = get_task("grasp")
+    root = Path(__file__).resolve().parents[1]
+    shipped = load_config_file(root / "config" / "grasp.yaml", base=EvolutionConfig())
+    assert shipped == make_config(task.defaults, source="defaults")

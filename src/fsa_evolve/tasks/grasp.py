@@ -119,9 +119,13 @@ _RUN = {"detect": detect, "move_gripper": move_gripper, "check_aligned": check_a
 
 
 def score(world: GraspWorld, episode: Episode) -> tuple[float, bool]:
-    """0 for a clean success; 0.5 holding but not saying so; 2 for a false claim; else 1 + gap."""
+    """0 for a clean success; 0.8 holding but not saying so; 2 for a false claim; else 1 + gap.
+
+    Every unsuccessful episode costs at least 0.8, so a mean fitness of f means at most
+    f / 0.8 of the episodes failed: the target fitness bounds the failure rate.
+    """
     if world.holding:
-        return (0.0, True) if episode.outcome == "succeeded" else (0.5, False)
+        return (0.0, True) if episode.outcome == "succeeded" else (0.8, False)
     if episode.outcome == "succeeded":
         return 2.0, False
     return 1.0 + min(world.distance() / RADII[1], 1.0), False
@@ -135,6 +139,7 @@ def make_task() -> Task:
         library=library,
         make_world=make_world,
         score=score,
-        defaults={"population": 100, "generations": 150, "trials": 10, "budget": 30,
-                  "target_fitness": 0.08, "stall_generations": 50},
+        defaults={"population": 100, "trials": 10, "budget": 30,
+                  "target_fitness": 0.04, "stall_generations": 80,
+                  "generations": 300},
     )
