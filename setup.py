@@ -10,7 +10,7 @@ VERSION = re.search(r"<version>([^<]+)</version>", Path(__file__).with_name("pac
 setup(
     name="fsa_evolve",
     version=VERSION,
-    packages=["fsa_evolve", "fsa_evolve.tasks"],
+    packages=["fsa_evolve", "fsa_evolve.tasks", "fsa_evolve.ros"],
     package_dir={"": "src"},
     python_requires=">=3.11",
     entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},

@@ -7,5 +7,5 @@
   <arg name="out"/>
   <arg name="args" default=""/>
   <node pkg="fsa_evolve" type="evolve.py" name="evolve" output="screen" required="true"
-        args="--task $(arg task) --seed $(arg seed) --out $(arg out) $(arg args)"/>
+        args="--ros --task $(arg task) --seed $(arg seed) --out $(arg out) $(arg args)"/>
 </launch>

@@ -81,3 +81,27 @@ def test_roslaunch_evolve_runs_a_node_against_a_real_master(tmp_path) -> None:
             stop_group(proc)
     assert "evolved an FSA for task 'grasp'" in log, log
     assert (out / "best.yaml").exists() and (out / "checkpoint.json").exists()
+
+
+@pytest.mark.ros
+def test_rostest_sees_the_evolve_node_publish_its_progress(tmp_path) -> None:
+    with roscore(tmp_path / "ros") as env:
+        proc = subprocess.Popen(["rostest", "--reuse-master", "--text", "fsa_evolve", "evolve_status.test",
+                                 f"out:={tmp_path / 'run'}"], env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        try:
+            log, _ = proc.communicate(timeout=180)
+        finally:
+            stop_group(proc)
+    assert proc.returncode == 0, log
+    assert "SUCCESS" in log and "* TESTS: 1" in log, log
+
+
+@pytest.mark.ros
+def test_ros_flag_without_a_master_is_a_one_line_error(tmp_path) -> None:
+    from conftest import assert_one_line_error, cli
+    from rosutil import free_port
+
+    done = cli("evolve", "--ros", "--generations", "2", "--population", "10", "--out", str(tmp_path / "r"),
+               env={"ROS_MASTER_URI": f"http://127.0.0.1:{free_port()}"}, timeout=60)
+    assert_one_line_error(done, "--ros: no ROS master answers")

@@ -66,6 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--config", help="YAML file of evolution settings (see config/)")
     p.add_argument("--out", help="run directory; default a new runs/<task>-s<seed>-NNN")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--ros", action="store_true",
+                   help="also publish progress on ~status (fsa_evolve/EvolutionStatus); needs a ROS master")
 
     p = sub.add_parser("evaluate", help="success rate of an FSA file on fresh scenarios")
     p.add_argument("fsa", help="FSA parameter file (YAML)")
@@ -156,6 +158,11 @@ def cmd_evolve(args: argparse.Namespace) -> int:
             BestFsaReporter(out / "best.yaml", task=task.name, seed=args.seed),
             CheckpointReporter(checkpoint, engine.identity),
         ]
+        if args.ros:
+            from fsa_evolve.ros.status import RosStatusReporter
+
+            engine.reporters.append(RosStatusReporter(task=task.name, seed=args.seed,
+                                                      generations=config.generations))
         started = time.perf_counter()
         try:
             result = engine.run(state)

@@ -1,0 +1,1 @@
+"""The ROS 1 layer: the only place that imports rospy. Thin adapters onto the core."""
