@@ -68,34 +68,32 @@ def bench_episodes(episodes: int) -> dict:
 
 
 def _job_batch(_: int) -> float:
-    """CPU seconds of one fixed batch of breed-and-evaluate jobs (for the capacity probe)."""
+    """Wall seconds of one fixed batch of breed-and-evaluate jobs (for the capacity probe)."""
     task = get_task("grasp")
     config = make_config({"population": 100, "trials": 10}, source="bench",
                          base=make_config(task.defaults, source="bench"))
     engine = Engine(task, config, seed=1, executor=make_executor(1))
     jobs = [Job(0, i) for i in range(100)]
-    start = time.process_time()
-    for _ in range(3):
+    [engine.breeder(job) for job in jobs]  # warm up
+    start = time.perf_counter()
+    for _ in range(15):
         [engine.breeder(job) for job in jobs]
-    return time.process_time() - start
+    return time.perf_counter() - start
 
 
 def bench_capacity() -> dict:
     """How much of a second core this machine really gives this workload.
 
-    The same batch runs in one process, then in two processes at once; capacity is
-    2 * alone / together (2.0 is two full cores, 1.0 no gain at all).
+    The same batch (about a second) runs in one process, then in two processes at once;
+    capacity is 2 * alone / together (2.0: two full cores; 1.0: no gain at all).
     """
     import multiprocessing
 
     ctx = multiprocessing.get_context("forkserver")
-    with ctx.Pool(1) as pool:
-        pool.map(_job_batch, [0])
-        alone = pool.map(_job_batch, [0])[0]
     with ctx.Pool(2) as pool:
-        pool.map(_job_batch, [0, 1])
+        alone = pool.map(_job_batch, [0])[0]
         together = max(pool.map(_job_batch, [0, 1]))
-    return {"alone_cpu_s": alone, "together_cpu_s": together, "capacity": 2 * alone / together}
+    return {"alone_s": alone, "together_s": together, "capacity": 2 * alone / together}
 
 
 def bench_ga(workers: int, trials: int, generations: int, population: int) -> dict:
@@ -106,17 +104,17 @@ def bench_ga(workers: int, trials: int, generations: int, population: int) -> di
     with make_executor(workers) as executor:
         engine = Engine(task, config, seed=1, executor=executor)
         executor.map(engine.breeder, [Job(0, i) for i in range(2 * workers)])  # start workers, warm caches
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         state = engine.initial_state()
         while not state.finished:
             state = engine._generation(state)
-        seconds = time.perf_counter() - start
+        seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     evaluations = generations * population
     steps = sum(row["mean_episode_steps"] for row in state.history) / len(state.history)
     return {"workers": workers, "trials": trials, "generations": generations, "population": population,
             "seconds": seconds, "evaluations_per_s": evaluations / seconds,
             "episodes_per_s": evaluations * trials / seconds, "mean_episode_steps": steps,
-            "vs_original": evaluations / seconds / ORIGINAL_EVALS_PER_S}
+            "vs_original": evaluations / seconds / ORIGINAL_EVALS_PER_S, "main_cpu_share": cpu / seconds}
 
 
 def main() -> None:
@@ -141,12 +139,13 @@ def main() -> None:
           f"{i['random_fsa_episodes_per_s']:,.0f} episodes/s ({i['random_fsa_mean_steps']:.1f} steps each)")
     c = result["capacity"]
     print(f"parallel capacity of this machine for this workload: {c['capacity']:.2f} cores of 2 "
-          f"(one batch alone {c['alone_cpu_s']:.2f} CPU s, two at once {c['together_cpu_s']:.2f} CPU s each)")
+          f"(a batch alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s)")
     print("whole GA on 'grasp' (population 100, GA overhead included):")
-    print("  trials  workers  evaluations/s  episodes/s  steps/episode  vs original (154/s)")
+    print("  trials  workers  evaluations/s  episodes/s  steps/episode  vs original (154/s)  main CPU")
     for row in result["ga"]:
         print(f"  {row['trials']:>6}  {row['workers']:>7}  {row['evaluations_per_s']:>13,.0f}  "
-              f"{row['episodes_per_s']:>10,.0f}  {row['mean_episode_steps']:>13.1f}  {row['vs_original']:>8.1f}x")
+              f"{row['episodes_per_s']:>10,.0f}  {row['mean_episode_steps']:>13.1f}  {row['vs_original']:>18.1f}x"
+              f"  {row['main_cpu_share']:>7.0%}")
     print(f"wrote {out.relative_to(ROOT)}")
 
 
