@@ -10,8 +10,9 @@ VERSION = re.search(r"<version>([^<]+)</version>", Path(__file__).with_name("pac
 setup(
     name="fsa_evolve",
     version=VERSION,
-    packages=["fsa_evolve", "fsa_evolve.tasks", "fsa_evolve.ros"],
+    packages=["fsa_evolve", "fsa_evolve.tasks", "fsa_evolve.ros", "fsa_evolve.drake"],
     package_dir={"": "src"},
+    package_data={"fsa_evolve.drake": ["models/*.urdf"]},
     python_requires=">=3.11",
     entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},
 )

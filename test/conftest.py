@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+os.environ["DRAKE_ALLOW_NETWORK"] = "none"  # every Drake test runs with networking denied
 ROOT = Path(__file__).resolve().parents[1]
 
 

@@ -34,6 +34,14 @@ def test_the_core_imports_neither_rospy_nor_pydrake() -> None:
     assert done.stdout.strip() == "[]"
 
 
+@pytest.mark.parametrize("library, home", [("pydrake", "drake"), ("rospy", "ros"), ("rosgraph", "ros")])
+def test_each_middleware_is_imported_only_by_its_own_layer(library, home) -> None:
+    pattern = re.compile(rf"^\s*(import|from)\s+{library}\b", re.MULTILINE)
+    for source in (ROOT / "src" / "fsa_evolve").rglob("*.py"):
+        if pattern.search(source.read_text()):
+            assert source.parent.name == home, f"{source} imports {library}"
+
+
 def test_scripts_are_thin_shims() -> None:
     for script in (ROOT / "scripts").glob("*.py"):
         lines = [ln for ln in script.read_text().splitlines() if ln.strip() and not ln.startswith("#")]
