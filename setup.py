@@ -12,7 +12,7 @@ setup(
     version=VERSION,
     packages=["fsa_evolve", "fsa_evolve.tasks", "fsa_evolve.ros", "fsa_evolve.drake"],
     package_dir={"": "src"},
-    package_data={"fsa_evolve.drake": ["models/*.urdf"]},
+    package_data={"fsa_evolve.drake": ["models/*.urdf"], "fsa_evolve": ["data/*.npz"]},
     python_requires=">=3.11",
     entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},
 )

@@ -101,5 +101,6 @@ def test_a_top_grasp_over_the_table_is_reachable_and_far_away_is_not() -> None:
 
 def test_a_pose_through_the_table_is_refused_for_collision() -> None:
     arm = Pr2Kinematics(TableSpec())
-    result = arm.ik([0.6, -0.2, 0.70], x_axis_B=[0, 0, -1])  # 5 cm below the table top
-    assert not result.reachable and "collides" in result.reason
+    below_the_top = [0.6, -0.2, 0.70]  # 5 cm into the table
+    assert not arm.ik(below_the_top, x_axis_B=[0, 0, -1]).reachable
+    assert arm.ik(below_the_top, x_axis_B=[0, 0, -1], check_collisions=False).reachable

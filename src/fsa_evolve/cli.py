@@ -87,6 +87,13 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--svg", metavar="OUT", help="draw to an SVG file")
 
     sub.add_parser("tasks", help="list the tasks and their skills")
+
+    p = sub.add_parser("reachability", help="build the PR2 reachability map with Drake IK")
+    p.add_argument("--out", required=True, help="map file to write (.npz)")
+    p.add_argument("--step", type=float, default=0.025, help="grid step in metres; default 0.025")
+    p.add_argument("--workers", type=_positive, default=1, help="IK processes; default 1")
+    p.add_argument("--check", type=_whole_number(0, "negative"), default=300, metavar="N",
+                   help="held-out points to compare with direct IK afterwards; default 300, 0 skips")
     return parser
 
 
@@ -99,7 +106,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
-                "tasks": cmd_tasks}[args.command](args)
+                "tasks": cmd_tasks, "reachability": cmd_reachability}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -268,3 +275,38 @@ def cmd_tasks(args: argparse.Namespace) -> int:
             print(f"  {spec.name}: outcomes {', '.join(spec.outcomes)}" + (f"; params {params}" if params else ""))
     return 0
 
+
+
+def cmd_reachability(args: argparse.Namespace) -> int:
+    if not 0.005 <= args.step <= 0.5:
+        raise InputError("--step", f"{args.step} m is outside 0.005 .. 0.5")
+    if not args.out.endswith(".npz"):
+        raise InputError("--out", f"{args.out}: a reachability map is written as .npz")
+    from tqdm import tqdm
+
+    from fsa_evolve.drake.reachability import build_map, check_map
+
+    with make_executor(args.workers) as executor:
+        started = time.perf_counter()
+        with tqdm(desc="reachability", unit="row", file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+            def progress(done: int, total: int) -> None:
+                bar.total = total
+                bar.update(done - bar.n)
+
+            rmap = build_map(executor=executor, step=args.step, progress=progress)
+        seconds = time.perf_counter() - started
+        rmap.meta["build_seconds"] = round(seconds, 1)
+        rmap.meta["build_workers"] = args.workers
+        report = check_map(rmap, executor=executor, points=args.check) if args.check else None
+    if report:
+        rmap.meta["check"] = report
+    rmap.save(args.out)
+    cells = sum(grid.size for grid in rmap.grids.values())
+    print(f"wrote {args.out}: {len(rmap.xs)} x {len(rmap.ys)} cells of {args.step} m, 3 modes, "
+          f"{cells} IK queries in {seconds:.1f} s on {args.workers} worker(s)")
+    for mode, grid in rmap.grids.items():
+        line = f"  {mode:<11} reachable in {grid.mean():.0%} of the grid"
+        if report:
+            line += f"; agrees with direct IK on {report[mode]['agreement']:.1%} of {args.check} held-out points"
+        print(line)
+    return 0

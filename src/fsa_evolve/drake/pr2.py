@@ -12,7 +12,6 @@ import json
 import os
 import tempfile
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Sequence
 
@@ -29,13 +28,14 @@ from pydrake.multibody.tree import ModelInstanceIndex, PlanarJoint  # noqa: E402
 from pydrake.solvers import Solve  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 
-MODEL_PATH = Path(str(resources.files("fsa_evolve.drake") / "models" / "pr2.urdf"))
+MODEL_PATH = Path(__file__).resolve().parent / "models" / "pr2.urdf"
 TORSO = "torso_lift_joint"
 ARM = ("r_shoulder_pan_joint", "r_shoulder_lift_joint", "r_upper_arm_roll_joint", "r_elbow_flex_joint",
        "r_forearm_roll_joint", "r_wrist_flex_joint", "r_wrist_roll_joint")
 FINGERS = ("r_gripper_l_finger_joint", "r_gripper_r_finger_joint")
 TOOL = "r_gripper_tool_frame"
 BASE_LINK_HEIGHT = 0.051  # base_footprint -> base_link
+CLEARANCE = 0.005  # metres between any two bodies that may collide, in an IK solution
 # Neighbouring links whose primitive shapes touch in normal poses: not collisions.
 _FILTER_GROUPS = (
     ("torso_lift_link", "r_shoulder_pan_link", "r_shoulder_lift_link", "r_upper_arm_link"),
@@ -206,6 +206,9 @@ class Pr2Kinematics:
         seeds: Sequence[np.ndarray] = (),
         position_tolerance: float = 0.002,
         check_collisions: bool = True,
+        avoid_collisions: bool = True,
+        initial_guess: np.ndarray | None = None,
+        stay_near: np.ndarray | None = None,
     ) -> IkResult:
         """Joints that put the tool at ``p_BT``, its x axis (the approach) along ``x_axis_B``
         within ``angle_tolerance``, or its whole orientation at ``R_BT``."""
@@ -230,9 +233,22 @@ class Pr2Kinematics:
         elif x_axis_B is not None:
             ik.AddAngleBetweenVectorsConstraint(plant.world_frame(), np.asarray(x_axis_B, dtype=float),
                                                 self.tool, np.array([1.0, 0.0, 0.0]), 0.0, angle_tolerance)
-        prog.AddQuadraticErrorCost(0.01 * np.eye(len(self.q_index)), nominal[self.q_index], q[self.q_index])
+        # Prefer joints near the nominal pose, or near ``stay_near`` (the previous waypoint of a
+        # path, so that consecutive waypoints stay on one IK branch).
+        reference = nominal[self.q_index] if stay_near is None else np.asarray(stay_near)
+        prog.AddQuadraticErrorCost((1.0 if stay_near is not None else 0.01) * np.eye(len(self.q_index)),
+                                   reference, q[self.q_index])
+        if check_collisions and avoid_collisions:
+            # Search among collision-free poses, not only filter afterwards: otherwise the answer
+            # depends on which local solution the restarts happen to land on.
+            ik.AddMinimumDistanceLowerBoundConstraint(CLEARANCE, 0.05)
         reason = "no IK solution"
-        for guess in [nominal, *seeds]:
+        guesses = [nominal, *seeds]
+        if initial_guess is not None:  # e.g. the previous waypoint of a path, for continuity
+            start = nominal.copy()
+            start[self.q_index] = initial_guess
+            guesses.insert(0, start)
+        for guess in guesses:
             result = Solve(prog, guess)
             if not result.is_success():
                 continue
