@@ -45,6 +45,7 @@ test: deps
 
 bench: deps
 	@$(RUN) python bench/bench_engine.py
+	@$(RUN) python bench/bench_drake.py
 
 clean:
 	rm -rf build build.log
