@@ -1,15 +1,18 @@
-"""Pushing physics: the PR2's gripper, driven along an IK path by joint PD control, pushes a
-box across the table in a discrete SAP contact simulation.
+"""Manipulation physics: the PR2's gripper, driven along IK paths by joint PD control, pushes
+a box across the table, or grasps one, lifts it and places it on another, in a discrete SAP
+contact simulation.
 
 The arm is gravity-compensated (its gravity is off, as on the real PR2's controllers); the
-box and the table feel gravity and friction. The outcome comes from the box's final pose:
-moved at least ``min_move`` along the push, not tipped, still on the table.
+boxes and the table feel gravity and friction. Outcomes come from the boxes' poses: a push
+moved the box at least ``min_move`` along the push, not tipped, still on the table; a grasp
+lifted it; a place left it resting on the other box.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -41,6 +44,18 @@ class BoxObject(ObjectSpec):
 
 
 @dataclass(frozen=True)
+class GraspPlaceResult:
+    outcome: str  # succeeded (stacked) | failed | unreachable
+    reason: str
+    lifted: bool = False  # the box rose at least 5 cm with the gripper
+    stacked: bool = False  # after release and settling it rests on the other box
+    offset: float = 0.0  # horizontal distance between the two boxes' centres at the end
+    tilt: float = 0.0
+    sim_seconds: float = 0.0
+    wall_seconds: float = 0.0
+
+
+@dataclass(frozen=True)
 class PushResult:
     outcome: str  # succeeded | failed | unreachable
     reason: str
@@ -52,35 +67,127 @@ class PushResult:
     wall_seconds: float = 0.0
 
 
-def push_path(kin: Pr2Kinematics, x: float, y: float, distance: float, table: TableSpec,
-              obj: ObjectSpec, waypoints: int = 8) -> list[np.ndarray] | None:
-    """Joint waypoints from 5 cm behind the box to ``distance`` past first contact.
+def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis: Sequence[float],
+                   spacing: float = 0.025) -> list[list[np.ndarray]] | None:
+    """Joint waypoints for the tool along straight lines through ``corners`` (approach ``axis``).
 
-    Each waypoint's IK starts from the previous solution, then restarts. The local solver
-    sometimes misses a pose between two it solves; such an isolated waypoint is dropped
-    (the PD tracking interpolates across it), but the first and last must be solved and no
-    two in a row may be missing.
+    Returns one list per corner: the waypoints every ``spacing`` metres from the previous
+    corner up to and including this one (the first list holds the first corner alone), or
+    ``None`` if the path is unreachable. Following them keeps the tool on the straight lines;
+    interpolating joints between distant corners would not.
+
+    Each waypoint's IK starts from the previous solution and prefers joints near it, so the
+    path stays on one IK branch. The local solver sometimes misses a pose between two it
+    solves; such an isolated waypoint is dropped (the PD tracking interpolates across it),
+    but corners must be solved and no two waypoints in a row may be missing.
     """
-    p_contact, axis = tool_target("push", x, y, table, obj)
-    start = np.array(p_contact) - [0.04, 0.0, 0.0]
-    end = np.array(p_contact) + [distance + 0.01, 0.0, 0.0]
     rng = np.random.default_rng(0)
-    path: list[np.ndarray] = []
+    segments: list[list[np.ndarray]] = []
+    previous: np.ndarray | None = None
     missed = 0
-    previous = None
-    for k, s in enumerate(np.linspace(0.0, 1.0, waypoints)):
-        result = kin.ik(start + s * (end - start), x_axis_B=axis, angle_tolerance=0.2, initial_guess=previous,
-                        stay_near=previous, seeds=kin.random_seeds(4, rng=rng))
-        jump = 0.0 if previous is None or not result.reachable else float(np.abs(result.q - previous).max())
-        if not result.reachable or jump > MAX_JOINT_STEP:
-            missed += 1
-            if k in (0, waypoints - 1) or missed > 1:
-                return None
-            continue
-        missed = 0
-        path.append(result.q)
-        previous = result.q
-    return path
+    for a, b in zip([corners[0], *corners[:-1]], corners):
+        a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        steps = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing))) if segments else 1
+        segment: list[np.ndarray] = []
+        for k in range(1, steps + 1):
+            is_corner = k == steps
+            result = kin.ik(a + (b - a) * k / steps, x_axis_B=axis, angle_tolerance=0.2, initial_guess=previous,
+                            stay_near=previous, seeds=kin.random_seeds(4, rng=rng))
+            jump = 0.0 if previous is None or not result.reachable else float(np.abs(result.q - previous).max())
+            if not result.reachable or jump > MAX_JOINT_STEP:
+                missed += 1
+                if is_corner or missed > 1:
+                    return None
+                continue
+            missed = 0
+            previous = result.q
+            segment.append(result.q)
+        segments.append(segment)
+    return segments
+
+
+def _follow(schedule: list[tuple[float, np.ndarray, float]], segment: list[np.ndarray], opening: float,
+            seconds: float) -> float:
+    """Append knots that sweep ``segment`` evenly over ``seconds``; return the end time."""
+    t0 = schedule[-1][0]
+    for k, q in enumerate(segment, start=1):
+        schedule.append((t0 + seconds * k / len(segment), q, opening))
+    return schedule[-1][0]
+
+
+@dataclass
+class Scene:
+    """The PR2 welded at the origin, a table, and free boxes, ready to follow a schedule."""
+
+    plant: Any
+    diagram: Any
+    model: Any
+    boxes: dict[str, Any]
+    joints: tuple[str, ...]
+
+    @classmethod
+    def build(cls, table: TableSpec, boxes: dict[str, BoxObject], schedule: list[tuple[float, np.ndarray, float]],
+              joints: tuple[str, ...], time_step: float) -> "Scene":
+        """``schedule``: (time, joints, finger opening per side) knots, held linearly in between."""
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlant(
+            MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder)
+        model = add_pr2(plant, X_WB=RigidTransform())
+        add_table(plant, table)
+        bodies = {}
+        for name, obj in boxes.items():
+            body = plant.AddRigidBody(name, plant.AddModelInstance(name), SpatialInertia(
+                obj.mass, np.zeros(3), UnitInertia.SolidBox(obj.depth, obj.width, obj.height)))
+            shape = Box(obj.depth, obj.width, obj.height)
+            plant.RegisterCollisionGeometry(body, RigidTransform(), shape, name,
+                                            CoulombFriction(obj.friction, obj.friction))
+            plant.RegisterVisualGeometry(body, RigidTransform(), shape, name, [0.2, 0.4, 0.8, 1.0])
+            bodies[name] = body
+        plant.set_gravity_enabled(model, False)
+        for i in range(plant.num_actuators()):  # GetJointActuatorIndices(model) is empty before Finalize
+            actuator = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
+            kp, kd = GAINS[actuator.joint().name()]
+            actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
+        plant.Finalize()
+        filter_self_collisions(plant, scene_graph, model)
+        actuated = [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices(model)]
+
+        def desired(q: np.ndarray, opening: float) -> list[float]:
+            return [opening if n in FINGERS else q[joints.index(n)] for n in actuated]
+
+        times = np.array([t for t, _, _ in schedule])
+        knots = np.array([desired(q, w) for _, q, w in schedule]).T
+        source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.FirstOrderHold(times, knots),
+                                                    output_derivative_order=1))
+        builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(model))
+        return cls(plant, builder.Build(), model, bodies, joints)
+
+    def run(self, schedule: list[tuple[float, np.ndarray, float]], poses: dict[str, RigidTransform],
+            probes: Sequence[float]) -> list[dict[str, RigidTransform]]:
+        """Start at the schedule's first knot; return every box's pose at each probe time."""
+        plant, model = self.plant, self.model
+        simulator = Simulator(self.diagram)
+        context = simulator.get_mutable_context()
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        plant.get_actuation_input_port(model).FixValue(plant_context, np.zeros(plant.num_actuated_dofs(model)))
+        q = plant.GetPositions(plant_context)  # position_start() indexes the whole plant's vector
+        _, q_start, opening = schedule[0]
+        for name, value in zip(self.joints, q_start):
+            q[plant.GetJointByName(name, model).position_start()] = value
+        for name in FINGERS:
+            q[plant.GetJointByName(name, model).position_start()] = opening
+        plant.SetPositions(plant_context, q)
+        for name, X_WO in poses.items():
+            plant.SetFreeBodyPose(plant_context, self.boxes[name], X_WO)
+        seen = []
+        for t in probes:
+            simulator.AdvanceTo(t)
+            seen.append({name: plant.EvalBodyPoseInWorld(plant_context, body) for name, body in self.boxes.items()})
+        return seen
+
+
+def _tilt(X_WO: RigidTransform) -> float:
+    return float(np.arccos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
 
 
 def simulate_push(
@@ -97,65 +204,26 @@ def simulate_push(
     """Push the box standing at (x, y) in the base frame forward by ``distance``."""
     started = time.perf_counter()
     kin = kinematics(table)
-    path = push_path(kin, x, y, distance, table, ObjectSpec(obj.depth, obj.width, obj.height))
+    p_contact, axis = tool_target("push", x, y, table, obj)
+    start = np.array(p_contact) - [0.04, 0.0, 0.0]
+    end = np.array(p_contact) + [distance + 0.01, 0.0, 0.0]
+    path = cartesian_path(kin, [start, end], axis)
     if path is None:
         return PushResult("unreachable", "no collision-free IK path for the push",
                           wall_seconds=time.perf_counter() - started)
-
-    builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder)
-    model = add_pr2(plant, X_WB=RigidTransform())
-    add_table(plant, table)
-    box = plant.AddRigidBody("box", plant.AddModelInstance("box"), SpatialInertia(
-        obj.mass, np.zeros(3), UnitInertia.SolidBox(obj.depth, obj.width, obj.height)))
-    shape = Box(obj.depth, obj.width, obj.height)
-    plant.RegisterCollisionGeometry(box, RigidTransform(), shape, "box", CoulombFriction(obj.friction, obj.friction))
-    plant.RegisterVisualGeometry(box, RigidTransform(), shape, "box", [0.2, 0.4, 0.8, 1.0])
-    plant.set_gravity_enabled(model, False)
-    for i in range(plant.num_actuators()):  # GetJointActuatorIndices(model) is empty before Finalize
-        actuator = plant.get_mutable_joint_actuator(JointActuatorIndex(i))
-        kp, kd = GAINS[actuator.joint().name()]
-        actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
-    plant.Finalize()
-    filter_self_collisions(plant, scene_graph, model)
-
-    # Desired joint trajectory, in actuator order, including closed fingers.
-    actuated = [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices(model)]
-    names = list(kin.joints)
-    approach = 0.04 / speed
-    duration = (distance + 0.05) / speed
-    times = np.concatenate([[0.0], approach * 0.5 + np.linspace(0.0, duration, len(path))])
-    knots = np.array([[q[names.index(n)] if n in names else 0.0 for n in actuated] for q in [path[0], *path]]).T
-    trajectory = PiecewisePolynomial.FirstOrderHold(times, knots)
-    desired = builder.AddSystem(TrajectorySource(trajectory, output_derivative_order=1))
-    builder.Connect(desired.get_output_port(), plant.get_desired_state_input_port(model))
-    diagram = builder.Build()
-
-    simulator = Simulator(diagram)
-    context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    plant.get_actuation_input_port(model).FixValue(plant_context, np.zeros(len(actuated)))
-    q0 = plant.GetPositions(plant_context)  # position_start() indexes the whole plant's vector
-    for name, q in zip(names, path[0]):
-        q0[plant.GetJointByName(name, model).position_start()] = q
-    for name in FINGERS:
-        q0[plant.GetJointByName(name, model).position_start()] = 0.0
-    plant.SetPositions(plant_context, q0)
-    z0 = table.height + obj.height / 2
-    plant.SetFreeBodyPose(plant_context, box, RigidTransform([x, y, z0]))
-    end_time = times[-1] + 0.5  # let the box settle
-    simulator.AdvanceTo(end_time)
-
-    X_WO = plant.EvalBodyPoseInWorld(plant_context, box)
-    p = X_WO.translation()
-    tilt = float(np.arccos(np.clip(X_WO.rotation().matrix()[2, 2], -1.0, 1.0)))
+    settle = 0.2
+    schedule = [(0.0, path[0][0], 0.0), (settle, path[0][0], 0.0)]
+    _follow(schedule, path[1], 0.0, (distance + 0.05) / speed)
+    scene = Scene.build(table, {"box": obj}, schedule, kin.joints, time_step)
+    end_time = schedule[-1][0] + 0.5  # let the box settle
+    (final,) = scene.run(schedule, {"box": RigidTransform([x, y, table.height + obj.height / 2])}, [end_time])
+    p = final["box"].translation()
+    tilt = _tilt(final["box"])
     on_table = bool(p[2] > table.height and table.near_x <= p[0] <= table.near_x + table.depth
                     and abs(p[1]) <= table.width / 2)
     moved, lateral = float(p[0] - x), float(p[1] - y)
-    wall = time.perf_counter() - started
     common = dict(moved=moved, lateral=lateral, tilt=tilt, on_table=on_table, sim_seconds=end_time,
-                  wall_seconds=wall)
+                  wall_seconds=time.perf_counter() - started)
     if not on_table:
         return PushResult("failed", "the box fell off the table", **common)
     if tilt > TIPPED:
@@ -164,3 +232,63 @@ def simulate_push(
         return PushResult("failed", f"the box moved {moved * 100:.1f} cm, less than {min_move * 100:.0f} cm",
                           **common)
     return PushResult("succeeded", f"pushed {moved * 100:.1f} cm", **common)
+
+
+def simulate_grasp_and_place(
+    pick: tuple[float, float],
+    place: tuple[float, float],
+    *,
+    top: BoxObject = BoxObject(depth=0.05, width=0.05, height=0.08, mass=0.2, friction=1.0),
+    bottom: BoxObject = BoxObject(depth=0.09, width=0.09, height=0.06, mass=1.5, friction=1.0),
+    table: TableSpec = TableSpec(),
+    time_step: float = 0.001,
+    speed: float = 0.15,
+) -> GraspPlaceResult:
+    """Grasp the box ``top`` at ``pick`` from above, lift it, and put it on ``bottom`` at ``place``."""
+    started = time.perf_counter()
+    kin = kinematics(table)
+    down = [0.0, 0.0, -1.0]
+    grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top box's top
+    carry_z = table.height + bottom.height + top.height + 0.06
+    release_z = table.height + bottom.height + top.height - 0.025 + 0.005
+    corners = [[*pick, grip_z + 0.10], [*pick, grip_z], [*pick, carry_z], [*place, carry_z],
+               [*place, release_z], [*place, release_z + 0.10]]
+    path = cartesian_path(kin, corners, down)
+    if path is None:
+        return GraspPlaceResult("unreachable", "no collision-free IK path for the grasp and place",
+                                wall_seconds=time.perf_counter() - started)
+    open_, closed = 0.04, 0.0
+    schedule = [(0.0, path[0][0], open_)]
+
+    def travel(i: int) -> float:
+        return max(0.3, float(np.linalg.norm(np.subtract(corners[i], corners[i - 1]))) / speed)
+
+    def hold(opening: float, seconds: float) -> float:
+        return _follow(schedule, [schedule[-1][1]], opening, seconds)
+
+    _follow(schedule, path[1], open_, travel(1))  # descend around the box
+    grasped = hold(closed, 0.6)  # close the fingers
+    _follow(schedule, path[2], closed, travel(2))  # lift
+    lifted_at = hold(closed, 0.2)
+    _follow(schedule, path[3], closed, travel(3))  # carry
+    _follow(schedule, path[4], closed, travel(4))  # lower onto the bottom box
+    hold(open_, 0.5)  # release
+    t = _follow(schedule, path[5], open_, travel(5))  # retreat
+    end_time = t + 0.5
+    scene = Scene.build(table, {"top": top, "bottom": bottom}, schedule, kin.joints, time_step)
+    start_poses = {"top": RigidTransform([*pick, table.height + top.height / 2]),
+                   "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
+    at_grasp, at_lift, final = scene.run(schedule, start_poses, [grasped, lifted_at, end_time])
+    rise = at_lift["top"].translation()[2] - at_grasp["top"].translation()[2]
+    lifted = bool(rise > 0.05)
+    p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
+    offset = float(np.hypot(*(p_top[:2] - p_bottom[:2])))
+    resting_z = p_bottom[2] + bottom.height / 2 + top.height / 2
+    stacked = bool(abs(p_top[2] - resting_z) < 0.01 and offset < bottom.width / 2 and _tilt(final["top"]) < TIPPED)
+    common = dict(lifted=lifted, stacked=stacked, offset=offset, tilt=_tilt(final["top"]), sim_seconds=end_time,
+                  wall_seconds=time.perf_counter() - started)
+    if not lifted:
+        return GraspPlaceResult("failed", f"the grasp did not lift the box (rose {rise * 100:.1f} cm)", **common)
+    if not stacked:
+        return GraspPlaceResult("failed", "the box is not resting on the other one", **common)
+    return GraspPlaceResult("succeeded", f"stacked, {offset * 100:.1f} cm off centre", **common)
