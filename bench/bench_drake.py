@@ -16,7 +16,7 @@ import numpy as np
 
 os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
 
-from fsa_evolve.drake.physics import simulate_push  # noqa: E402
+from fsa_evolve.drake.physics import simulate_grasp_and_place, simulate_push  # noqa: E402
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, query  # noqa: E402
 from fsa_evolve.reachability import MODES, load_map  # noqa: E402
@@ -41,12 +41,12 @@ def bench_ik(points: int) -> dict:
     return out
 
 
-def bench_push(runs: int) -> dict:
-    rng = np.random.default_rng(1)
+def _simulations(runs: int, seed: int, simulate) -> dict:
+    """``runs`` simulations at random reachable places: success count and speed."""
+    rng = np.random.default_rng(seed)
     rows = []
     while len(rows) < runs:
-        x, y = rng.uniform(0.5, 0.75), rng.uniform(-0.4, 0.0)
-        result = simulate_push(x, y)
+        result = simulate(rng)
         if result.outcome != "unreachable":
             rows.append(result)
     sim = sum(r.sim_seconds for r in rows)
@@ -55,12 +55,25 @@ def bench_push(runs: int) -> dict:
             "sim_seconds": float(sim), "wall_seconds": float(wall), "wall_per_sim_second": float(wall / sim)}
 
 
+def bench_push(runs: int) -> dict:
+    return _simulations(runs, 1, lambda rng: simulate_push(rng.uniform(0.5, 0.75), rng.uniform(-0.4, 0.0)))
+
+
+def bench_grasp_place(runs: int) -> dict:
+    def one(rng: np.random.Generator):
+        x, y = rng.uniform(0.55, 0.7), rng.uniform(-0.35, -0.15)
+        return simulate_grasp_and_place((x, y), (x, y + 0.2))
+
+    return _simulations(runs, 2, one)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
     rmap = load_map()
     result = {"ik": bench_ik(20 if args.quick else 200), "push": bench_push(3 if args.quick else 20),
+              "grasp_place": bench_grasp_place(2 if args.quick else 10),
               "map": {k: rmap.meta.get(k) for k in ("build_seconds", "build_workers", "step", "check")}}
     out = ROOT / "bench" / "results" / "drake.json"
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -72,6 +85,9 @@ def main() -> None:
     p = result["push"]
     print(f"push (SAP, 2 ms steps, IK path included): {p['wall_per_sim_second']:.2f} wall s per simulated s "
           f"over {p['runs']} pushes ({p['succeeded']} succeeded)")
+    g = result["grasp_place"]
+    print(f"grasp and place (SAP, 1 ms steps, IK path included): {g['wall_per_sim_second']:.2f} wall s per "
+          f"simulated s over {g['runs']} runs ({g['succeeded']} stacked)")
     m = result["map"]
     print(f"shipped reachability map: built in {m['build_seconds']} s on {m['build_workers']} workers, "
           f"step {m['step']} m, held-out agreement {m['check']['agreement']:.1%}")
