@@ -5,7 +5,9 @@ from __future__ import annotations
 import pytest
 
 pytest.importorskip("pydrake")
-from fsa_evolve.drake.physics import BoxObject, simulate_grasp_and_place, simulate_push  # noqa: E402
+import numpy as np  # noqa: E402
+
+from fsa_evolve.drake.physics import BaseMotion, BoxObject, simulate_grasp_and_place, simulate_push  # noqa: E402
 
 
 def test_a_push_in_reach_moves_the_box_forward_upright() -> None:
@@ -48,3 +50,27 @@ def test_a_box_wider_than_the_open_gripper_is_not_lifted() -> None:
 def test_a_pick_out_of_reach_is_refused_before_simulating() -> None:
     result = simulate_grasp_and_place((1.05, -0.25), (0.6, -0.05))
     assert result.outcome == "unreachable" and result.sim_seconds == 0.0
+
+
+@pytest.fixture(scope="module")
+def base() -> BaseMotion:
+    return BaseMotion()
+
+
+def test_the_base_moves_as_commanded_without_noise(base) -> None:
+    result = base.move((0.0, 0.0, 0.0), (0.0, 0.3, 0.5), rng=np.random.default_rng(0), noise=(0.0, 0.0))
+    assert result.outcome == "succeeded"
+    assert result.pose == pytest.approx((0.0, 0.3, 0.5))
+
+
+def test_base_noise_is_seeded_and_proportional(base) -> None:
+    runs = [base.move((0.0, 0.0, 0.0), (0.0, 0.4, 0.0), rng=np.random.default_rng(s)) for s in (1, 1, 2)]
+    assert runs[0] == runs[1] and runs[0] != runs[2]
+    assert abs(runs[2].pose[1] - 0.4) < 0.05
+
+
+def test_driving_into_the_table_stops_at_its_edge_and_says_so(base) -> None:
+    result = base.move((0.0, 0.0, 0.0), (0.6, 0.0, 0.0), rng=np.random.default_rng(0), noise=(0.0, 0.0))
+    assert result.outcome == "collided" and "met the table" in result.reason
+    assert 0.3 < result.pose[0] < 0.4 and 0.5 < result.stopped_at < 0.7
+    assert not base.base_hits_table(result.pose)

@@ -21,7 +21,8 @@ from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableS
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 
 from pydrake.geometry import Box  # noqa: E402
-from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig  # noqa: E402
+from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
+                                     MultibodyPlantConfig)
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains, SpatialInertia, UnitInertia  # noqa: E402
 from pydrake.systems.analysis import Simulator  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
@@ -292,3 +293,69 @@ def simulate_grasp_and_place(
     if not stacked:
         return GraspPlaceResult("failed", "the box is not resting on the other one", **common)
     return GraspPlaceResult("succeeded", f"stacked, {offset * 100:.1f} cm off centre", **common)
+
+
+@dataclass(frozen=True)
+class BaseMoveResult:
+    outcome: str  # succeeded | collided
+    reason: str
+    pose: tuple[float, float, float]  # where the base ended (x, y, theta), in the frame of its start
+    stopped_at: float = 1.0  # share of the motion done when it stopped
+
+
+class BaseMotion:
+    """The base moving as commanded plus noise, stopped by the first contact with the table.
+
+    Kinematic, not dynamic: the PR2's base is velocity-controlled and slow, so what matters
+    is where it ends and whether it meets the table on the way, checked with Drake's geometry
+    of the same model every ``check_every`` metres (or 0.05 rad). As on the real PR2, the
+    30 cm base itself rolls under a 75 cm table top; the torso column is what stops it at
+    the table's edge. The arm is taken to be tucked, so only base and torso count.
+    """
+
+    def __init__(self, table: TableSpec = TableSpec(), *, check_every: float = 0.02) -> None:
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        self.model = add_pr2(plant)  # on its planar joint
+        add_table(plant, table)
+        plant.Finalize()
+        filter_self_collisions(plant, scene_graph, self.model)
+        self.plant, self.scene_graph = plant, scene_graph
+        self.diagram = builder.Build()
+        self.context = self.diagram.CreateDefaultContext()
+        self.plant_context = plant.GetMyMutableContextFromRoot(self.context)
+        self.sg_context = scene_graph.GetMyContextFromRoot(self.context)
+        self.base = plant.GetJointByName("base_planar", self.model)
+        self.check_every = check_every
+        self.base_geometries = {g for name in ("base_link", "torso_lift_link")
+                                for g in plant.GetCollisionGeometriesForBody(plant.GetBodyByName(name, self.model))}
+
+    def base_hits_table(self, pose: Sequence[float]) -> bool:
+        self.base.set_pose(self.plant_context, [pose[0], pose[1]], pose[2])
+        query = self.scene_graph.get_query_output_port().Eval(self.sg_context)
+        for pair in query.ComputePointPairPenetration():
+            if pair.id_A in self.base_geometries or pair.id_B in self.base_geometries:
+                return True
+        return False
+
+    def move(self, start: Sequence[float], command: Sequence[float], *, rng: np.random.Generator,
+             noise: tuple[float, float] = (0.02, 0.03)) -> BaseMoveResult:
+        """``command`` (forward, left, turn) in the start frame; noise: (m per m, rad per rad) sd."""
+        dx, dy, dtheta = command
+        distance = float(np.hypot(dx, dy))
+        sigma_xy, sigma_theta = noise
+        actual = np.array([dx + sigma_xy * distance * rng.normal(), dy + sigma_xy * distance * rng.normal(),
+                           dtheta + sigma_theta * abs(dtheta) * rng.normal()])
+        x0, y0, th0 = start
+        c, s = np.cos(th0), np.sin(th0)
+        steps = max(1, int(np.ceil(max(distance / self.check_every, abs(dtheta) / 0.05))))
+        last = tuple(float(v) for v in start)
+        for k in range(1, steps + 1):
+            f = k / steps
+            ddx, ddy, ddth = actual * f
+            pose = (x0 + c * ddx - s * ddy, y0 + s * ddx + c * ddy, th0 + ddth)
+            if self.base_hits_table(pose):
+                return BaseMoveResult("collided", f"the base met the table after {f:.0%} of the motion",
+                                      last, (k - 1) / steps)
+            last = tuple(float(v) for v in pose)
+        return BaseMoveResult("succeeded", "moved", last, 1.0)
