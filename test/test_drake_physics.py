@@ -74,3 +74,11 @@ def test_driving_into_the_table_stops_at_its_edge_and_says_so(base) -> None:
     assert result.outcome == "collided" and "met the table" in result.reason
     assert 0.3 < result.pose[0] < 0.4 and 0.5 < result.stopped_at < 0.7
     assert not base.base_hits_table(result.pose)
+
+
+def test_a_trial_can_be_recorded_as_a_png_strip(tmp_path) -> None:
+    out = tmp_path / "push.png"
+    result = simulate_push(0.6, -0.2, record=out)
+    assert result.outcome == "succeeded"
+    data = out.read_bytes()
+    assert data.startswith(b"\x89PNG") and len(data) > 20_000

@@ -6,6 +6,8 @@ import io
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
+
 from fsa_evolve.atomic import write_atomic
 
 
@@ -16,6 +18,16 @@ def _pyplot():
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _save(fig, out: str | Path, *, dpi: int) -> Path:
+    """Lay out, write atomically as PNG, and close the figure."""
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=dpi)
+    _pyplot().close(fig)
+    write_atomic(out, buffer.getvalue())
+    return Path(out)
 
 
 def plot_fitness(history: Sequence[dict[str, Any]], out: str | Path, *, title: str = "") -> Path:
@@ -36,9 +48,47 @@ def plot_fitness(history: Sequence[dict[str, Any]], out: str | Path, *, title: s
     ax_size.set_ylabel("states")
     ax_size.set_xlabel("generation")
     ax_size.grid(alpha=0.3)
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    write_atomic(out, buffer.getvalue())
-    return Path(out)
+    return _save(fig, out, dpi=110)
+
+
+def draw_strip(frames: Sequence[dict[str, Any]], out: str | Path, *, table_height: float, table_near_x: float,
+               title: str = "") -> Path:
+    """Side (x-z) and top (x-y) views of a manipulation trial, one column per moment.
+
+    Each frame: ``t``, ``tool`` (x, y, z), ``tool_axis`` (the approach direction) and
+    ``boxes``: name -> ((x, y, z) centre, (depth, width, height), tilt in radians).
+    """
+    plt = _pyplot()
+    from matplotlib.patches import Rectangle
+
+    colours = ["#1565c0", "#ef6c00", "#2e7d32", "#6a1b9a"]
+    fig, axes = plt.subplots(2, len(frames), figsize=(2.1 * len(frames), 4.6), squeeze=False)
+    centre = np.mean([p for frame in frames for p, _, _ in frame["boxes"].values()], axis=0)  # one view for all
+    for col, frame in enumerate(frames):
+        side, top = axes[0][col], axes[1][col]
+        side.axhline(table_height, color="#8d6e63", linewidth=3)
+        side.axvline(table_near_x, ymax=0.2, color="#8d6e63", linewidth=1)
+        for k, (name, (p, size, tilt)) in enumerate(frame["boxes"].items()):
+            colour = colours[k % len(colours)]
+            side.add_patch(Rectangle((p[0] - size[0] / 2, p[2] - size[2] / 2), size[0], size[2],
+                                     angle=0.0 if tilt < 0.3 else 90.0, rotation_point="center",
+                                     color=colour, alpha=0.8))
+            top.add_patch(Rectangle((p[0] - size[0] / 2, p[1] - size[1] / 2), size[0], size[1], color=colour,
+                                    alpha=0.8, label=name))
+        tool, axis = frame["tool"], frame["tool_axis"]
+        for ax, (i, j) in ((side, (0, 2)), (top, (0, 1))):
+            ax.plot([tool[i] - 0.08 * axis[i], tool[i]], [tool[j] - 0.08 * axis[j], tool[j]], color="#212121",
+                    linewidth=3)
+            ax.plot(tool[i], tool[j], "o", color="#c62828", markersize=4)
+        side.set_xlim(centre[0] - 0.25, centre[0] + 0.25)
+        side.set_ylim(table_height - 0.1, table_height + 0.35)
+        top.set_xlim(centre[0] - 0.25, centre[0] + 0.25)
+        top.set_ylim(centre[1] - 0.25, centre[1] + 0.25)
+        for ax in (side, top):
+            ax.set_aspect("equal")
+            ax.tick_params(labelsize=6)
+        side.set_title(f"t = {frame['t']:.1f} s", fontsize=8)
+    axes[0][0].set_ylabel("side: z (m)", fontsize=8)
+    axes[1][0].set_ylabel("top: y (m)", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, out, dpi=100)

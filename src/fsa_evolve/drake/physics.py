@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableSpec, add_pr2, add_table,
                                   filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
+from fsa_evolve.plots import draw_strip
 
 from pydrake.geometry import Box  # noqa: E402
 from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
@@ -36,6 +38,7 @@ GAINS = {"torso_lift_joint": (20000.0, 2000.0), "r_shoulder_pan_joint": (2000.0,
          "r_gripper_l_finger_joint": (500.0, 20.0), "r_gripper_r_finger_joint": (500.0, 20.0)}
 TIPPED = np.radians(30.0)  # the box's up axis further than this from vertical
 MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means another IK branch
+TOOL_KEY = "@tool"
 
 
 @dataclass(frozen=True)
@@ -165,7 +168,8 @@ class Scene:
 
     def run(self, schedule: list[tuple[float, np.ndarray, float]], poses: dict[str, RigidTransform],
             probes: Sequence[float]) -> list[dict[str, RigidTransform]]:
-        """Start at the schedule's first knot; return every box's pose at each probe time."""
+        """Start at the schedule's first knot; return every box's pose, and the tool's (key
+        ``TOOL_KEY``), at each probe time (in increasing order)."""
         plant, model = self.plant, self.model
         simulator = Simulator(self.diagram)
         context = simulator.get_mutable_context()
@@ -180,11 +184,25 @@ class Scene:
         plant.SetPositions(plant_context, q)
         for name, X_WO in poses.items():
             plant.SetFreeBodyPose(plant_context, self.boxes[name], X_WO)
+        tool = plant.GetFrameByName("r_gripper_tool_frame", model)
         seen = []
         for t in probes:
             simulator.AdvanceTo(t)
-            seen.append({name: plant.EvalBodyPoseInWorld(plant_context, body) for name, body in self.boxes.items()})
+            frame = {name: plant.EvalBodyPoseInWorld(plant_context, body) for name, body in self.boxes.items()}
+            frame[TOOL_KEY] = tool.CalcPoseInWorld(plant_context)
+            seen.append(frame)
         return seen
+
+
+def _record(path: str | Path, scene: Scene, schedule: list, poses: dict, boxes: dict[str, BoxObject],
+            table: TableSpec, end_time: float, title: str, frames: int = 8) -> None:
+    """Run the scene again, sampling ``frames`` moments, and draw them as a PNG strip."""
+    times = list(np.linspace(0.0, end_time, frames))
+    snaps = scene.run(schedule, poses, times)
+    strip = [{"t": t, "tool": snap[TOOL_KEY].translation(), "tool_axis": snap[TOOL_KEY].rotation().col(0),
+              "boxes": {name: (snap[name].translation(), (o.depth, o.width, o.height), _tilt(snap[name]))
+                        for name, o in boxes.items()}} for t, snap in zip(times, snaps)]
+    draw_strip(strip, path, table_height=table.height, table_near_x=table.near_x, title=title)
 
 
 def _tilt(X_WO: RigidTransform) -> float:
@@ -201,6 +219,7 @@ def simulate_push(
     obj: BoxObject = BoxObject(),
     time_step: float = 0.002,
     speed: float = 0.10,
+    record: str | Path | None = None,
 ) -> PushResult:
     """Push the box standing at (x, y) in the base frame forward by ``distance``."""
     started = time.perf_counter()
@@ -217,7 +236,10 @@ def simulate_push(
     _follow(schedule, path[1], 0.0, (distance + 0.05) / speed)
     scene = Scene.build(table, {"box": obj}, schedule, kin.joints, time_step)
     end_time = schedule[-1][0] + 0.5  # let the box settle
-    (final,) = scene.run(schedule, {"box": RigidTransform([x, y, table.height + obj.height / 2])}, [end_time])
+    poses = {"box": RigidTransform([x, y, table.height + obj.height / 2])}
+    (final,) = scene.run(schedule, poses, [end_time])
+    if record is not None:
+        _record(record, scene, schedule, poses, {"box": obj}, table, end_time, f"push at ({x:.2f}, {y:.2f})")
     p = final["box"].translation()
     tilt = _tilt(final["box"])
     on_table = bool(p[2] > table.height and table.near_x <= p[0] <= table.near_x + table.depth
@@ -244,6 +266,7 @@ def simulate_grasp_and_place(
     table: TableSpec = TableSpec(),
     time_step: float = 0.001,
     speed: float = 0.15,
+    record: str | Path | None = None,
 ) -> GraspPlaceResult:
     """Grasp the box ``top`` at ``pick`` from above, lift it, and put it on ``bottom`` at ``place``."""
     started = time.perf_counter()
@@ -280,6 +303,9 @@ def simulate_grasp_and_place(
     start_poses = {"top": RigidTransform([*pick, table.height + top.height / 2]),
                    "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
     at_grasp, at_lift, final = scene.run(schedule, start_poses, [grasped, lifted_at, end_time])
+    if record is not None:
+        _record(record, scene, schedule, start_poses, {"top": top, "bottom": bottom}, table, end_time,
+                f"grasp at ({pick[0]:.2f}, {pick[1]:.2f}), place at ({place[0]:.2f}, {place[1]:.2f})")
     rise = at_lift["top"].translation()[2] - at_grasp["top"].translation()[2]
     lifted = bool(rise > 0.05)
     p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
