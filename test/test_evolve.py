@@ -224,3 +224,16 @@ def test_the_shipped_config_file_is_the_task_defaults_written_out() -> None:
     root = Path(__file__).resolve().parents[1]
     shipped = load_config_file(root / "config" / "grasp.yaml", base=EvolutionConfig())
     assert shipped == make_config(task.defaults, source="defaults")
+
+
+def test_an_out_path_that_is_a_file_is_one_line(tmp_path) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_text("mine")
+    assert_one_line_error(cli("evolve", *SMALL, "--out", str(blocker)), str(blocker), "File exists")
+    assert blocker.read_text() == "mine"
+
+
+def test_a_picture_that_cannot_be_written_is_one_line(tmp_path) -> None:
+    root = Path(__file__).resolve().parents[1]
+    done = cli("show", str(root / "bench" / "grasp_solution.yaml"), "--png", "/proc/no/such/dir/fsa.png")
+    assert_one_line_error(done, "/proc/no")

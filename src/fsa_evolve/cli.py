@@ -1,7 +1,8 @@
-"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks.
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, reachability.
 
-Every bad argument or file ends in one line on stderr and exit status 2; Ctrl-C ends an
-evolution with status 130 and its last checkpoint intact.
+Every bad argument or file, and every file that cannot be read or written, ends in one line
+on stderr and exit status 2; Ctrl-C ends an evolution with status 130 and its last
+checkpoint intact.
 """
 
 from __future__ import annotations
@@ -109,6 +110,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 "tasks": cmd_tasks, "reachability": cmd_reachability}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except OSError as exc:  # a path that is a file, a folder we may not write, a full disk
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"fsa-evolve: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
 
 
