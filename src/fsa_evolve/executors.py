@@ -1,7 +1,9 @@
 """Executors: the one ``map`` through which every evaluation passes (serial, process pool).
 
 ``map(fn, items)`` returns results in the order of ``items``; ``fn`` and items must pickle.
-A distributed executor plugs in behind the same two methods.
+A distributed executor plugs in behind the same two methods. The pool starts workers with
+``forkserver`` (no fork of a threaded parent), so a script of your own that makes one needs
+the ``if __name__ == "__main__":`` guard; the ``fsa-evolve`` command has it.
 """
 
 from __future__ import annotations
