@@ -7,7 +7,7 @@ import pytest
 pytest.importorskip("pydrake")
 import numpy as np  # noqa: E402
 
-from fsa_evolve.drake.physics import BaseMotion, BoxObject, simulate_grasp_and_place, simulate_push  # noqa: E402
+from fsa_evolve.drake.physics import BaseMotion, Item, simulate_grasp_and_place, simulate_push  # noqa: E402
 
 
 def test_a_push_in_reach_moves_the_box_forward_upright() -> None:
@@ -42,7 +42,7 @@ def test_a_grasp_and_place_stacks_one_box_on_the_other() -> None:
 
 
 def test_a_box_wider_than_the_open_gripper_is_not_lifted() -> None:
-    wide = BoxObject(depth=0.05, width=0.10, height=0.08, mass=0.2, friction=1.0)
+    wide = Item(depth=0.05, width=0.10, height=0.08, mass=0.2, friction=1.0)
     result = simulate_grasp_and_place((0.6, -0.25), (0.6, -0.05), top=wide)
     assert result.outcome == "failed" and not result.lifted and not result.stacked
 
@@ -82,3 +82,20 @@ def test_a_trial_can_be_recorded_as_a_png_strip(tmp_path) -> None:
     assert result.outcome == "succeeded"
     data = out.read_bytes()
     assert data.startswith(b"\x89PNG") and len(data) > 20_000
+
+
+def test_a_bottle_goes_into_a_bag_as_in_the_paper() -> None:
+    bottle = Item(kind="bottle", depth=0.06, width=0.06, height=0.16, mass=0.3, friction=1.0)
+    bag = Item(kind="bag", depth=0.18, width=0.18, height=0.10, mass=0.6, friction=0.8)
+    result = simulate_grasp_and_place((0.62, -0.3), (0.62, -0.02), top=bottle, bottom=bag)
+    assert result.outcome == "succeeded" and "in the bag" in result.reason, result
+
+
+def test_a_cylinder_can_be_pushed() -> None:
+    result = simulate_push(0.6, -0.2, obj=Item(kind="cylinder", depth=0.07, width=0.07, height=0.12))
+    assert result.outcome == "succeeded" and result.tilt < 0.1
+
+
+def test_an_unknown_item_kind_is_refused() -> None:
+    with pytest.raises(ValueError, match="unknown item kind 'sphere'; kinds: box, cylinder, bottle, bag"):
+        Item(kind="sphere")

@@ -22,7 +22,7 @@ from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableS
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
 
-from pydrake.geometry import Box  # noqa: E402
+from pydrake.geometry import Box, Cylinder  # noqa: E402
 from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
                                      MultibodyPlantConfig)
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains, SpatialInertia, UnitInertia  # noqa: E402
@@ -41,10 +41,60 @@ MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means anothe
 TOOL_KEY = "@tool"
 
 
+KINDS = ("box", "cylinder", "bottle", "bag")
+
+
 @dataclass(frozen=True)
-class BoxObject(ObjectSpec):
+class Item(ObjectSpec):
+    """A thing on the table: ``box``; ``cylinder`` (diameter = depth); ``bottle`` (a body and a
+    neck half as wide); ``bag`` (an open-topped container, walls ``wall`` thick)."""
+
+    kind: str = "box"
     mass: float = 0.3
     friction: float = 0.5
+    wall: float = 0.006
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown item kind {self.kind!r}; kinds: {', '.join(KINDS)}")
+
+    def inertia(self) -> SpatialInertia:
+        if self.kind in ("cylinder", "bottle"):
+            unit = UnitInertia.SolidCylinder(self.depth / 2, self.height, [0.0, 0.0, 1.0])
+        else:
+            unit = UnitInertia.SolidBox(self.depth, self.width, self.height)
+        return SpatialInertia(self.mass, np.zeros(3), unit)
+
+    def shapes(self) -> list[tuple[RigidTransform, Any]]:
+        """Collision and visual shapes in the item's frame (its centre)."""
+        d, w, h, t = self.depth, self.width, self.height, self.wall
+        if self.kind == "box":
+            return [(RigidTransform(), Box(d, w, h))]
+        if self.kind == "cylinder":
+            return [(RigidTransform(), Cylinder(d / 2, h))]
+        if self.kind == "bottle":
+            return [(RigidTransform([0, 0, -0.15 * h]), Cylinder(d / 2, 0.7 * h)),
+                    (RigidTransform([0, 0, 0.35 * h]), Cylinder(d / 4, 0.3 * h))]
+        return [(RigidTransform([0, 0, -h / 2 + t / 2]), Box(d, w, t)),
+                (RigidTransform([d / 2 - t / 2, 0, 0]), Box(t, w, h)),
+                (RigidTransform([-d / 2 + t / 2, 0, 0]), Box(t, w, h)),
+                (RigidTransform([0, w / 2 - t / 2, 0]), Box(d, t, h)),
+                (RigidTransform([0, -w / 2 + t / 2, 0]), Box(d, t, h))]
+
+    def holds(self, X_WI: RigidTransform, other: "Item", X_WO: RigidTransform) -> bool:
+        """Whether ``other`` rests on this item (or, for a bag, inside it), both upright."""
+        if _tilt(X_WI) > TIPPED or _tilt(X_WO) > TIPPED:
+            return False
+        p, q = X_WI.translation(), X_WO.translation()
+        gap = np.abs(q[:2] - p[:2])
+        if self.kind == "bag":
+            inside = np.all(gap < [self.depth / 2 - self.wall, self.width / 2 - self.wall])
+            bottom_of_other = q[2] - other.height / 2
+            floor = p[2] - self.height / 2 + self.wall
+            return bool(inside and floor - 0.01 <= bottom_of_other <= p[2] + self.height / 2)
+        on_top = abs(q[2] - (p[2] + self.height / 2 + other.height / 2)) < 0.01
+        return bool(on_top and np.all(gap < [self.depth / 2, self.width / 2]))
+
 
 
 @dataclass(frozen=True)
@@ -130,7 +180,7 @@ class Scene:
     joints: tuple[str, ...]
 
     @classmethod
-    def build(cls, table: TableSpec, boxes: dict[str, BoxObject], schedule: list[tuple[float, np.ndarray, float]],
+    def build(cls, table: TableSpec, boxes: dict[str, Item], schedule: list[tuple[float, np.ndarray, float]],
               joints: tuple[str, ...], time_step: float) -> "Scene":
         """``schedule``: (time, joints, finger opening per side) knots, held linearly in between."""
         builder = DiagramBuilder()
@@ -138,14 +188,16 @@ class Scene:
             MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder)
         model = add_pr2(plant, X_WB=RigidTransform())
         add_table(plant, table)
+        # The floor is a large slab, not a HalfSpace (which Drake warns about on every build).
+        plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform([0.0, 0.0, -0.05]),
+                                        Box(20.0, 20.0, 0.1), "floor", CoulombFriction(0.8, 0.6))
         bodies = {}
-        for name, obj in boxes.items():
-            body = plant.AddRigidBody(name, plant.AddModelInstance(name), SpatialInertia(
-                obj.mass, np.zeros(3), UnitInertia.SolidBox(obj.depth, obj.width, obj.height)))
-            shape = Box(obj.depth, obj.width, obj.height)
-            plant.RegisterCollisionGeometry(body, RigidTransform(), shape, name,
-                                            CoulombFriction(obj.friction, obj.friction))
-            plant.RegisterVisualGeometry(body, RigidTransform(), shape, name, [0.2, 0.4, 0.8, 1.0])
+        for name, item in boxes.items():
+            body = plant.AddRigidBody(name, plant.AddModelInstance(name), item.inertia())
+            for k, (X_IS, shape) in enumerate(item.shapes()):
+                plant.RegisterCollisionGeometry(body, X_IS, shape, f"{name}_{k}",
+                                                CoulombFriction(item.friction, item.friction))
+                plant.RegisterVisualGeometry(body, X_IS, shape, f"{name}_{k}", [0.2, 0.4, 0.8, 1.0])
             bodies[name] = body
         plant.set_gravity_enabled(model, False)
         for i in range(plant.num_actuators()):  # GetJointActuatorIndices(model) is empty before Finalize
@@ -194,7 +246,7 @@ class Scene:
         return seen
 
 
-def _record(path: str | Path, scene: Scene, schedule: list, poses: dict, boxes: dict[str, BoxObject],
+def _record(path: str | Path, scene: Scene, schedule: list, poses: dict, boxes: dict[str, Item],
             table: TableSpec, end_time: float, title: str, frames: int = 8) -> None:
     """Run the scene again, sampling ``frames`` moments, and draw them as a PNG strip."""
     times = list(np.linspace(0.0, end_time, frames))
@@ -216,7 +268,7 @@ def simulate_push(
     distance: float = 0.10,
     min_move: float = 0.05,
     table: TableSpec = TableSpec(),
-    obj: BoxObject = BoxObject(),
+    obj: Item = Item(),
     time_step: float = 0.002,
     speed: float = 0.10,
     record: str | Path | None = None,
@@ -261,20 +313,23 @@ def simulate_grasp_and_place(
     pick: tuple[float, float],
     place: tuple[float, float],
     *,
-    top: BoxObject = BoxObject(depth=0.05, width=0.05, height=0.08, mass=0.2, friction=1.0),
-    bottom: BoxObject = BoxObject(depth=0.09, width=0.09, height=0.06, mass=1.5, friction=1.0),
+    top: Item = Item(depth=0.05, width=0.05, height=0.08, mass=0.2, friction=1.0),
+    bottom: Item = Item(depth=0.09, width=0.09, height=0.06, mass=1.5, friction=1.0),
     table: TableSpec = TableSpec(),
     time_step: float = 0.001,
     speed: float = 0.15,
     record: str | Path | None = None,
 ) -> GraspPlaceResult:
-    """Grasp the box ``top`` at ``pick`` from above, lift it, and put it on ``bottom`` at ``place``."""
+    """Grasp ``top`` at ``pick`` from above, lift it, and put it on ``bottom`` at ``place`` (into it,
+    if ``bottom`` is a bag)."""
     started = time.perf_counter()
     kin = kinematics(table)
     down = [0.0, 0.0, -1.0]
-    grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top box's top
+    grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top item's top
     carry_z = table.height + bottom.height + top.height + 0.06
-    release_z = table.height + bottom.height + top.height - 0.025 + 0.005
+    # Let go 5 mm above where it will rest: on the bottom item, or 1 cm above a bag's floor.
+    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
+    release_z = rest + top.height - 0.025 + 0.005
     corners = [[*pick, grip_z + 0.10], [*pick, grip_z], [*pick, carry_z], [*place, carry_z],
                [*place, release_z], [*place, release_z + 0.10]]
     path = cartesian_path(kin, corners, down)
@@ -310,15 +365,16 @@ def simulate_grasp_and_place(
     lifted = bool(rise > 0.05)
     p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
     offset = float(np.hypot(*(p_top[:2] - p_bottom[:2])))
-    resting_z = p_bottom[2] + bottom.height / 2 + top.height / 2
-    stacked = bool(abs(p_top[2] - resting_z) < 0.01 and offset < bottom.width / 2 and _tilt(final["top"]) < TIPPED)
+    stacked = bottom.holds(final["bottom"], top, final["top"])
     common = dict(lifted=lifted, stacked=stacked, offset=offset, tilt=_tilt(final["top"]), sim_seconds=end_time,
                   wall_seconds=time.perf_counter() - started)
     if not lifted:
         return GraspPlaceResult("failed", f"the grasp did not lift the box (rose {rise * 100:.1f} cm)", **common)
     if not stacked:
-        return GraspPlaceResult("failed", "the box is not resting on the other one", **common)
-    return GraspPlaceResult("succeeded", f"stacked, {offset * 100:.1f} cm off centre", **common)
+        where = "in the bag" if bottom.kind == "bag" else "resting on the other one"
+        return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
+    done = "in the bag" if bottom.kind == "bag" else "stacked"
+    return GraspPlaceResult("succeeded", f"{done}, {offset * 100:.1f} cm off centre", **common)
 
 
 @dataclass(frozen=True)
