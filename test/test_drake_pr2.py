@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 
@@ -13,7 +12,7 @@ import pytest
 pytest.importorskip("pydrake")
 from pr2_ikfast.ikRight import get_fk, get_ik  # noqa: E402
 
-from fsa_evolve.drake.pr2 import (ARM, BASE_LINK_HEIGHT, MODEL_PATH, TORSO, Pr2Kinematics,  # noqa: E402
+from fsa_evolve.drake.pr2 import (BASE_LINK_HEIGHT, MODEL_PATH, Pr2Kinematics,  # noqa: E402
                                   RotationMatrix, TableSpec)
 
 REFERENCE_LIMITS = {  # shared/reference/pr2_kinematics.md

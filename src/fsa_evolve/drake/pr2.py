@@ -19,7 +19,7 @@ import numpy as np
 
 os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
 
-from pydrake.geometry import Box, CollisionFilterDeclaration, GeometrySet, SceneGraph  # noqa: E402
+from pydrake.geometry import Box, CollisionFilterDeclaration, SceneGraph  # noqa: E402
 from pydrake.math import RigidTransform, RotationMatrix  # noqa: E402
 from pydrake.multibody.inverse_kinematics import InverseKinematics  # noqa: E402
 from pydrake.multibody.parsing import Parser  # noqa: E402
