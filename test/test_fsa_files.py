@@ -117,3 +117,43 @@ def test_rosparam_can_read_an_fsa_file(solution_file) -> None:
     assert namespace == "/fsa"
     assert params["start"] == "detect_1"
     assert params["states"]["grasp_1"]["params"] == [0.6]
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from fsa_evolve.genome import genome_to_fsa, random_genome  # noqa: E402
+
+
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 15))
+@settings(max_examples=60, suppress_health_check=[HealthCheck.function_scoped_fixture])
+def test_any_evolved_fsa_round_trips_through_its_file(tmp_path, seed, n) -> None:
+    import numpy as np
+
+    fsa = genome_to_fsa(random_genome(SPECS, rng=np.random.default_rng(seed), n_states=n))
+    path = tmp_path / f"fsa-{seed}-{n}.yaml"
+    path.write_text(dump_fsa(fsa, task="grasp"))
+    assert load_fsa(path, SPECS) == fsa
+
+
+@given(data=st.data())
+@settings(max_examples=200, suppress_health_check=[HealthCheck.function_scoped_fixture])
+def test_a_corrupted_file_is_refused_with_an_input_error_or_still_valid(tmp_path, data) -> None:
+    raw = bytearray(GRASP_SOLUTION.encode())
+    for _ in range(data.draw(st.integers(1, 4))):
+        where = data.draw(st.integers(0, len(raw) - 1))
+        action = data.draw(st.sampled_from(["flip", "drop", "insert"]))
+        if action == "flip":
+            raw[where] = data.draw(st.integers(0, 255))
+        elif action == "drop":
+            del raw[where]
+        else:
+            raw.insert(where, data.draw(st.sampled_from(list(b":{}[],-#'\"\n 0.5x"))))
+    path = tmp_path / "corrupt.yaml"
+    path.write_bytes(bytes(raw))
+    try:
+        fsa = load_fsa(path, SPECS)
+    except InputError as exc:
+        assert str(exc).startswith(str(path)) and "\n" not in str(exc)
+    else:
+        assert fsa.states  # a corruption that still parses must still be a valid FSA
