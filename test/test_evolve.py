@@ -237,3 +237,20 @@ def test_a_picture_that_cannot_be_written_is_one_line(tmp_path) -> None:
     root = Path(__file__).resolve().parents[1]
     done = cli("show", str(root / "bench" / "grasp_solution.yaml"), "--png", "/proc/no/such/dir/fsa.png")
     assert_one_line_error(done, "/proc/no")
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda p: p.update(rng_state={"bit_generator": "PCG64", "state": "junk"}), "rng_state is not a PCG64 state"),
+    (lambda p: p["scores"].__setitem__(0, [0.5, 1]), "scores[0] is not 4 numbers"),
+])
+def test_an_edited_checkpoint_with_a_valid_checksum_is_still_checked(tmp_path, edit, message) -> None:
+    from fsa_evolve.checkpoint import _digest
+
+    out = _checkpointed_run(tmp_path)
+    path = out / "checkpoint.json"
+    document = json.loads(path.read_text())
+    edit(document["payload"])
+    document["payload"]["finished"] = False
+    document["sha256"] = _digest(document["payload"])
+    path.write_text(json.dumps(document))
+    assert_one_line_error(cli("evolve", *SMALL, "--out", str(out), "--resume"), str(path), message)

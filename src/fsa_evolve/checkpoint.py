@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.errors import InputError
 from fsa_evolve.genome import check_genome, from_data
@@ -120,4 +122,12 @@ def load_checkpoint(
             raise InputError(source, f"malformed checkpoint: genome {i}: {problems[0]}")
     if len(state.scores) != len(state.population):
         raise InputError(source, "malformed checkpoint: scores and population differ in length")
+    for i, row in enumerate(state.scores):
+        if len(row) != 4 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row):
+            raise InputError(source, f"malformed checkpoint: scores[{i}] is not 4 numbers "
+                             "(fitness, successes, steps, states)")
+    try:
+        np.random.PCG64().state = state.rng_state
+    except (TypeError, ValueError, KeyError) as exc:
+        raise InputError(source, f"malformed checkpoint: rng_state is not a PCG64 state ({exc})") from None
     return state
