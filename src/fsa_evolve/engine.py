@@ -132,9 +132,9 @@ class Engine:
             reporter.on_finished(result)
         return result
 
-    def fitness(self, state: RunState) -> np.ndarray:
+    def fitness(self, scores: list[list[float]]) -> np.ndarray:
         """Mean trial fitness plus the size penalty: what selection minimises."""
-        return np.array([s[0] + self.config.size_penalty * s[3] for s in state.scores])
+        return np.array([s[0] + self.config.size_penalty * s[3] for s in scores])
 
     def _jobs(self, state: RunState, rng: np.random.Generator) -> list[Job]:
         config = self.config
@@ -142,7 +142,7 @@ class Engine:
         if state.generation < 0:
             return [Job(0, i) for i in range(config.population)]
         population = state.population
-        fitness = self.fitness(state)
+        fitness = self.fitness(state.scores)
         order = np.argsort(fitness, kind="stable")
         jobs = [Job(g, i, (population[int(order[i])],), elite=True) for i in range(config.elitism)]
         select = SELECTIONS[config.selection]
@@ -165,9 +165,7 @@ class Engine:
         results = self.executor.map(self.breeder, jobs)
         population = [r[0] for r in results]
         scores = [[r[1][0], r[1][1], r[1][2], r[2]] for r in results]
-        evaluated = RunState(g, population, scores, rng.bit_generator.state, state.best, state.stall,
-                             state.history)
-        fitness = self.fitness(evaluated)
+        fitness = self.fitness(scores)
         sizes = np.array([s[3] for s in scores], dtype=float)
         b = int(np.argmin(fitness))
         best, stall = state.best, state.stall
@@ -206,7 +204,7 @@ class Engine:
             stop = "stall"
         if stop is None and g + 1 >= config.generations:
             stop = "generations"
-        new = RunState(g, population, scores, evaluated.rng_state, best, stall, state.history + [stats],
+        new = RunState(g, population, scores, rng.bit_generator.state, best, stall, state.history + [stats],
                        stop is not None, stop)
         for reporter in self.reporters:
             reporter.on_generation(stats, new)
@@ -224,7 +222,7 @@ class Engine:
         towards lucky genomes; the champion is the finalist with the best confirmed fitness.
         """
         assert state.best is not None
-        order = np.argsort(self.fitness(state), kind="stable")
+        order = np.argsort(self.fitness(state.scores), kind="stable")
         finalists = [state.best.genome]
         for i in order:
             if len(finalists) == FINALISTS:

@@ -177,7 +177,6 @@ class Pr2Kinematics:
         # A comfortable pose in front of the robot: elbow bent, wrist level.
         for name, value in zip(self.joints, (0.2, -0.5, 0.3, -1.5, -1.6, 0.0, -0.6, 0.0)):
             self.q_nominal[plant.GetJointByName(name).position_start()] = value
-        self.fingers_open = {name: 0.04 for name in FINGERS}
 
     def set_joints(self, q: Sequence[float]) -> None:
         positions = self.plant.GetPositions(self.plant_context).copy()

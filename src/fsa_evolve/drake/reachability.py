@@ -89,7 +89,7 @@ class RowJob:
     obj: ObjectSpec
     seed: int
 
-    def __call__(self, _: Any = None) -> np.ndarray:
+    def __call__(self) -> np.ndarray:
         out = np.zeros((len(MODES), len(self.ys)), dtype=bool)
         for m, mode in enumerate(MODES):
             for j, y in enumerate(self.ys):
@@ -138,7 +138,7 @@ class CheckJob:
     seed: int
     first: int
 
-    def __call__(self, _: Any = None) -> list[list[bool]]:
+    def __call__(self) -> list[list[bool]]:
         return [[query(mode, x, y, table=self.table, obj=self.obj, rng=make_rng(self.seed, 99, self.first + k, m))
                  for m, mode in enumerate(MODES)] for k, (x, y) in enumerate(self.points)]
 
