@@ -1,4 +1,4 @@
-"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, reachability.
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, reachability.
 
 Every bad argument or file, and every file that cannot be read or written, ends in one line
 on stderr and exit status 2; Ctrl-C ends an evolution with status 130 and its last
@@ -89,6 +89,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("tasks", help="list the tasks and their skills")
 
+    p = sub.add_parser("validate", help="run an FSA with Drake-backed skills beside the symbolic simulator")
+    p.add_argument("fsa", help="FSA parameter file (YAML)")
+    p.add_argument("--task", help="task; default the file's own")
+    p.add_argument("--backend", choices=("drake",), default="drake", help="physics to validate in; default drake")
+    p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
+    p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
+    p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
+    p.add_argument("--workers", type=_positive, default=1, help="simulation processes; default 1")
+    p.add_argument("--record", metavar="DIR", help="save PNG strips of the Drake simulations of the first trials")
+    p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
+                   help="how many trials --record draws; default 1")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
     p = sub.add_parser("reachability", help="build the PR2 reachability map with Drake IK")
     p.add_argument("--out", required=True, help="map file to write (.npz)")
     p.add_argument("--step", type=float, default=0.025, help="grid step in metres; default 0.025")
@@ -107,7 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
-                "tasks": cmd_tasks, "reachability": cmd_reachability}[args.command](args)
+                "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -314,4 +327,50 @@ def cmd_reachability(args: argparse.Namespace) -> int:
         if report:
             line += f"; agrees with direct IK on {report[mode]['agreement']:.1%} of {args.check} held-out points"
         print(line)
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    task, fsa = _load(args.fsa, args.task)
+    budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
+    from fsa_evolve.drake.validate import factory, validate
+
+    factory(task)  # a task without a Drake backend fails here, before any process starts
+    if args.record:
+        Path(args.record).mkdir(parents=True, exist_ok=True)
+    from tqdm import tqdm
+
+    with make_executor(args.workers) as executor, \
+            tqdm(desc="validate", unit="trial", total=args.trials, file=sys.stderr,
+                 disable=not sys.stderr.isatty()) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.update(done - bar.n)
+
+        report = validate(task.name, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
+                          record=args.record, record_trials=args.record_trials, progress=progress)
+    report = {"fsa": args.fsa, "backend": args.backend, **report}
+    if args.record:
+        write_atomic(Path(args.record) / "validation.json", json.dumps(report, indent=1) + "\n")
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    n = report["trials"]
+    print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}), "
+          f"{report['wall_seconds']:.0f} s on {args.workers} worker(s):")
+    for label, prefix in (("drake", ""), ("symbolic", "symbolic_")):
+        low, high = report[f"{prefix}success_rate_ci95"]
+        outcomes = ", ".join(f"{k} {v}" for k, v in report[f"{prefix}outcomes"].items())
+        print(f"  {label:<9} {report[f'{prefix}success_rate']:.1%} ({report[f'{prefix}successes']}/{n}), "
+              f"95 % CI {low:.1%} to {high:.1%}; outcomes {outcomes}")
+    disagreements = report["disagreements"]
+    print(f"  the backends disagree on {len(disagreements)} of {n} scenarios"
+          + (":" if disagreements else ""))
+    for d in disagreements[:10]:
+        winner = "drake" if d["drake"] else "symbolic"
+        last = d["drake_physics"][-1] if d["drake_physics"] else "no physics step"
+        print(f"    trial {d['trial']}: only {winner} succeeded; drake's last physics: {last}")
+    if len(disagreements) > 10:
+        print(f"    ... {len(disagreements) - 10} more (see --json)")
+    if args.record:
+        print(f"  pictures and the full report: {args.record}/")
     return 0

@@ -24,6 +24,7 @@ EVOLVE_STREAM = 1  # scenarios of the GA's evaluations: (stream, generation, tri
 EVALUATE_STREAM = 2  # scenarios of 'fsa-evolve evaluate': (stream, trial), disjoint from evolution's
 CONFIRM_STREAM = 3  # re-test of a generation's best that reached the target: (stream, generation, trial)
 FINAL_STREAM = 4  # the end-of-run re-test of the finalists: (stream, trial)
+VALIDATE_STREAM = 6  # 'fsa-evolve validate': (stream, trial, 0 scenario | 1 skills | 2 Drake IK)
 
 
 def make_rng(seed: int, *key: int) -> np.random.Generator:

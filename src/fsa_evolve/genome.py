@@ -81,7 +81,12 @@ def random_target(genome: Genome, *, rng: np.random.Generator, exclude: Node | N
 
 
 def random_params(spec: SkillSpec, *, rng: np.random.Generator) -> tuple[float, ...]:
-    return tuple(float(x) for x in rng.random(spec.n_params))
+    """Fresh parameters: uniform in [0, 1], or in the middle ``init`` share where a spec asks
+    (network weights start small, so a new net moves gently instead of saturating)."""
+    draws = rng.random(spec.n_params)
+    if all(p.init == 1.0 for p in spec.params):
+        return tuple(float(x) for x in draws)
+    return tuple(float(0.5 + p.init * (x - 0.5)) for p, x in zip(spec.params, draws))
 
 
 def random_genome(

@@ -27,6 +27,7 @@ class ParamSpec:
     hi: float
     unit: str = ""
     doc: str = ""
+    init: float = 1.0  # a new state draws p uniformly from the middle ``init`` share of [0, 1]
 
     def value(self, p: float) -> float:
         return self.lo + (self.hi - self.lo) * p

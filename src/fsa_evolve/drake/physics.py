@@ -21,6 +21,7 @@ from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableS
                                   filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
+from fsa_evolve.tasks.manipulation import PUSH_BACKOFF
 
 from pydrake.geometry import Box, Cylinder  # noqa: E402
 from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
@@ -38,6 +39,7 @@ GAINS = {"torso_lift_joint": (20000.0, 2000.0), "r_shoulder_pan_joint": (2000.0,
          "r_gripper_l_finger_joint": (500.0, 20.0), "r_gripper_r_finger_joint": (500.0, 20.0)}
 TIPPED = np.radians(30.0)  # the box's up axis further than this from vertical
 MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means another IK branch
+PATH_ATTEMPTS = 8  # start poses tried (each with a random restart) before a path is called unreachable
 TOOL_KEY = "@tool"
 
 
@@ -107,6 +109,9 @@ class GraspPlaceResult:
     tilt: float = 0.0
     sim_seconds: float = 0.0
     wall_seconds: float = 0.0
+    top_xy: tuple[float, float] | None = None  # where the items ended, base frame
+    bottom_xy: tuple[float, float] | None = None
+    top_z: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -130,25 +135,51 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
     ``None`` if the path is unreachable. Following them keeps the tool on the straight lines;
     interpolating joints between distant corners would not.
 
-    Each waypoint's IK starts from the previous solution and prefers joints near it, so the
-    path stays on one IK branch. The local solver sometimes misses a pose between two it
-    solves; such an isolated waypoint is dropped (the PD tracking interpolates across it),
-    but corners must be solved and no two waypoints in a row may be missing.
+    Each waypoint's IK starts from the previous solution, prefers joints near it and may move
+    no joint further than ``MAX_JOINT_STEP`` from it, so the path stays on one IK branch. The
+    local solver sometimes misses a pose between two it solves; such an isolated waypoint is
+    dropped (the PD tracking interpolates across it), but corners must be solved and no two
+    waypoints in a row may be missing. When the lines cannot be followed from the first
+    corner's IK solution, they are followed backwards from the last corner's, then forwards
+    again from other restarts: ``PATH_ATTEMPTS`` in all.
     """
     rng = np.random.default_rng(0)
-    segments: list[list[np.ndarray]] = []
-    previous: np.ndarray | None = None
+    for attempt in range(PATH_ATTEMPTS):
+        backward = attempt % 2 == 1
+        order = list(corners[::-1]) if backward else list(corners)
+        seeds = kin.random_seeds(4, rng=rng)
+        start = kin.ik(order[0], x_axis_B=axis, angle_tolerance=0.2, seeds=seeds[1:],
+                       initial_guess=None if attempt == 0 else seeds[0][kin.q_index])
+        if not start.reachable:
+            continue
+        path = _path_from(kin, start.q, order, axis, spacing)
+        if path is not None:
+            return _reversed(path) if backward else path
+    return None
+
+
+def _reversed(segments: list[list[np.ndarray]]) -> list[list[np.ndarray]]:
+    """A path found from the last corner to the first, as segments from the first to the last."""
+    flat = [q for segment in segments for q in segment][::-1]
+    ends = np.cumsum([len(segment) for segment in segments])  # flat indices just past each corner, backwards
+    corners = sorted(len(flat) - int(end) for end in ends)  # each corner's index in the forward list
+    return [flat[: corners[0] + 1]] + [flat[a + 1: b + 1] for a, b in zip(corners, corners[1:])]
+
+
+def _path_from(kin: Pr2Kinematics, q0: np.ndarray, corners: Sequence[Sequence[float]], axis: Sequence[float],
+               spacing: float) -> list[list[np.ndarray]] | None:
+    segments: list[list[np.ndarray]] = [[q0]]
+    previous = q0
     missed = 0
-    for a, b in zip([corners[0], *corners[:-1]], corners):
+    for a, b in zip(corners[:-1], corners[1:]):
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-        steps = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing))) if segments else 1
+        steps = max(1, int(np.ceil(np.linalg.norm(b - a) / spacing)))
         segment: list[np.ndarray] = []
         for k in range(1, steps + 1):
             is_corner = k == steps
             result = kin.ik(a + (b - a) * k / steps, x_axis_B=axis, angle_tolerance=0.2, initial_guess=previous,
-                            stay_near=previous, seeds=kin.random_seeds(4, rng=rng))
-            jump = 0.0 if previous is None or not result.reachable else float(np.abs(result.q - previous).max())
-            if not result.reachable or jump > MAX_JOINT_STEP:
+                            stay_near=previous, max_step=MAX_JOINT_STEP * (missed + 1))
+            if not result.reachable:
                 missed += 1
                 if is_corner or missed > 1:
                     return None
@@ -272,12 +303,14 @@ def simulate_push(
     time_step: float = 0.002,
     speed: float = 0.10,
     record: str | Path | None = None,
+    aim: tuple[float, float] | None = None,
 ) -> PushResult:
-    """Push the box standing at (x, y) in the base frame forward by ``distance``."""
+    """Push the box standing at (x, y) in the base frame forward by ``distance``; the gripper
+    aims at ``aim`` (where the robot believes the box is; default: where it is)."""
     started = time.perf_counter()
     kin = kinematics(table)
-    p_contact, axis = tool_target("push", x, y, table, obj)
-    start = np.array(p_contact) - [0.04, 0.0, 0.0]
+    p_contact, axis = tool_target("push", *(aim or (x, y)), table, obj)
+    start = np.array(p_contact) - [PUSH_BACKOFF, 0.0, 0.0]
     end = np.array(p_contact) + [distance + 0.01, 0.0, 0.0]
     path = cartesian_path(kin, [start, end], axis)
     if path is None:
@@ -311,7 +344,7 @@ def simulate_push(
 
 def simulate_grasp_and_place(
     pick: tuple[float, float],
-    place: tuple[float, float],
+    place: tuple[float, float] | None,
     *,
     top: Item = Item(depth=0.05, width=0.05, height=0.08, mass=0.2, friction=1.0),
     bottom: Item = Item(depth=0.09, width=0.09, height=0.06, mass=1.5, friction=1.0),
@@ -319,22 +352,32 @@ def simulate_grasp_and_place(
     time_step: float = 0.001,
     speed: float = 0.15,
     record: str | Path | None = None,
+    aim_pick: tuple[float, float] | None = None,
+    aim_place: tuple[float, float] | None = None,
 ) -> GraspPlaceResult:
     """Grasp ``top`` at ``pick`` from above, lift it, and put it on ``bottom`` at ``place`` (into it,
-    if ``bottom`` is a bag)."""
+    if ``bottom`` is a bag). With ``place=None``: grasp and lift only, and no ``bottom``.
+
+    The gripper aims at ``aim_pick`` and ``aim_place`` (where the robot believes the items
+    are; default: where they are); the items stand where they are.
+    """
     started = time.perf_counter()
     kin = kinematics(table)
     down = [0.0, 0.0, -1.0]
+    grip_xy = aim_pick or pick
     grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top item's top
-    carry_z = table.height + bottom.height + top.height + 0.06
-    # Let go 5 mm above where it will rest: on the bottom item, or 1 cm above a bag's floor.
-    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
-    release_z = rest + top.height - 0.025 + 0.005
-    corners = [[*pick, grip_z + 0.10], [*pick, grip_z], [*pick, carry_z], [*place, carry_z],
-               [*place, release_z], [*place, release_z + 0.10]]
+    carry_z = table.height + (bottom.height if place is not None else 0.0) + top.height + 0.06
+    corners = [[*grip_xy, grip_z + 0.10], [*grip_xy, grip_z], [*grip_xy, carry_z]]
+    if place is not None:
+        drop_xy = aim_place or place
+        # Let go 5 mm above where it will rest: on the bottom item, or 1 cm above a bag's floor.
+        rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
+        release_z = rest + top.height - 0.025 + 0.005
+        corners += [[*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
     path = cartesian_path(kin, corners, down)
     if path is None:
-        return GraspPlaceResult("unreachable", "no collision-free IK path for the grasp and place",
+        return GraspPlaceResult("unreachable", "no collision-free IK path for the grasp"
+                                + (" and place" if place is not None else ""),
                                 wall_seconds=time.perf_counter() - started)
     open_, closed = 0.04, 0.0
     schedule = [(0.0, path[0][0], open_)]
@@ -349,25 +392,37 @@ def simulate_grasp_and_place(
     grasped = hold(closed, 0.6)  # close the fingers
     _follow(schedule, path[2], closed, travel(2))  # lift
     lifted_at = hold(closed, 0.2)
-    _follow(schedule, path[3], closed, travel(3))  # carry
-    _follow(schedule, path[4], closed, travel(4))  # lower onto the bottom box
-    hold(open_, 0.5)  # release
-    t = _follow(schedule, path[5], open_, travel(5))  # retreat
-    end_time = t + 0.5
-    scene = Scene.build(table, {"top": top, "bottom": bottom}, schedule, kin.joints, time_step)
-    start_poses = {"top": RigidTransform([*pick, table.height + top.height / 2]),
-                   "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
+    items = {"top": top}
+    start_poses = {"top": RigidTransform([*pick, table.height + top.height / 2])}
+    if place is not None:
+        _follow(schedule, path[3], closed, travel(3))  # carry
+        _follow(schedule, path[4], closed, travel(4))  # lower onto the bottom box
+        hold(open_, 0.5)  # release
+        _follow(schedule, path[5], open_, travel(5))  # retreat
+        items["bottom"] = bottom
+        start_poses["bottom"] = RigidTransform([*place, table.height + bottom.height / 2])
+    end_time = schedule[-1][0] + 0.5
+    scene = Scene.build(table, items, schedule, kin.joints, time_step)
     at_grasp, at_lift, final = scene.run(schedule, start_poses, [grasped, lifted_at, end_time])
     if record is not None:
-        _record(record, scene, schedule, start_poses, {"top": top, "bottom": bottom}, table, end_time,
-                f"grasp at ({pick[0]:.2f}, {pick[1]:.2f}), place at ({place[0]:.2f}, {place[1]:.2f})")
+        title = f"grasp at ({pick[0]:.2f}, {pick[1]:.2f})"
+        if place is not None:
+            title += f", place at ({place[0]:.2f}, {place[1]:.2f})"
+        _record(record, scene, schedule, start_poses, items, table, end_time, title)
     rise = at_lift["top"].translation()[2] - at_grasp["top"].translation()[2]
     lifted = bool(rise > 0.05)
-    p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
+    p_top = final["top"].translation()
+    if place is None:
+        return GraspPlaceResult("succeeded" if lifted else "failed",
+                                "lifted" if lifted else f"the grasp did not lift the item (rose {rise * 100:.1f} cm)",
+                                lifted=lifted, tilt=_tilt(final["top"]), top_xy=(float(p_top[0]), float(p_top[1])),
+                                sim_seconds=end_time, wall_seconds=time.perf_counter() - started)
+    p_bottom = final["bottom"].translation()
     offset = float(np.hypot(*(p_top[:2] - p_bottom[:2])))
     stacked = bottom.holds(final["bottom"], top, final["top"])
     common = dict(lifted=lifted, stacked=stacked, offset=offset, tilt=_tilt(final["top"]), sim_seconds=end_time,
-                  wall_seconds=time.perf_counter() - started)
+                  top_xy=(float(p_top[0]), float(p_top[1])), bottom_xy=(float(p_bottom[0]), float(p_bottom[1])),
+                  top_z=float(p_top[2]), wall_seconds=time.perf_counter() - started)
     if not lifted:
         return GraspPlaceResult("failed", f"the grasp did not lift the box (rose {rise * 100:.1f} cm)", **common)
     if not stacked:
@@ -426,8 +481,15 @@ class BaseMotion:
         dx, dy, dtheta = command
         distance = float(np.hypot(dx, dy))
         sigma_xy, sigma_theta = noise
-        actual = np.array([dx + sigma_xy * distance * rng.normal(), dy + sigma_xy * distance * rng.normal(),
-                           dtheta + sigma_theta * abs(dtheta) * rng.normal()])
+        actual = (dx + sigma_xy * distance * rng.normal(), dy + sigma_xy * distance * rng.normal(),
+                  dtheta + sigma_theta * abs(dtheta) * rng.normal())
+        return self.follow(start, actual)
+
+    def follow(self, start: Sequence[float], motion: Sequence[float]) -> BaseMoveResult:
+        """Carry out ``motion`` (forward, left, turn in the start frame) exactly, checking contact."""
+        actual = np.asarray(motion, dtype=float)
+        distance = float(np.hypot(actual[0], actual[1]))
+        dtheta = float(actual[2])
         x0, y0, th0 = start
         c, s = np.cos(th0), np.sin(th0)
         steps = max(1, int(np.ceil(max(distance / self.check_every, abs(dtheta) / 0.05))))

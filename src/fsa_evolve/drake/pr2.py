@@ -208,9 +208,11 @@ class Pr2Kinematics:
         avoid_collisions: bool = True,
         initial_guess: np.ndarray | None = None,
         stay_near: np.ndarray | None = None,
+        max_step: float | None = None,
     ) -> IkResult:
         """Joints that put the tool at ``p_BT``, its x axis (the approach) along ``x_axis_B``
-        within ``angle_tolerance``, or its whole orientation at ``R_BT``."""
+        within ``angle_tolerance``, or its whole orientation at ``R_BT``. With ``stay_near``
+        and ``max_step``, no joint may move further than ``max_step`` from ``stay_near``."""
         plant = self.plant
         ik = InverseKinematics(plant, self.plant_context, with_joint_limits=True)
         q = ik.q()
@@ -224,6 +226,11 @@ class Pr2Kinematics:
             nominal[self.q_index[0]] = torso
         for i in np.flatnonzero(fixed):
             prog.AddBoundingBoxConstraint(nominal[i], nominal[i], q[i])
+        if stay_near is not None and max_step is not None:
+            near = np.asarray(stay_near, dtype=float)
+            lower = np.maximum(self.limits[:, 0], near - max_step)
+            upper = np.minimum(self.limits[:, 1], near + max_step)
+            prog.AddBoundingBoxConstraint(lower, upper, q[self.q_index])
         tol = np.full(3, position_tolerance)
         p = np.asarray(p_BT, dtype=float)
         ik.AddPositionConstraint(self.tool, np.zeros(3), plant.world_frame(), p - tol, p + tol)

@@ -31,7 +31,13 @@ def _grasp() -> Task:
     return make_task()
 
 
-_FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp}
+def _reach() -> Task:
+    from fsa_evolve.tasks.reach import make_task
+
+    return make_task()
+
+
+_FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach}
 _CACHE: dict[str, Task] = {}
 
 

@@ -1,0 +1,99 @@
+"""Drake-backed skills and validation: the same FSA file on the symbolic and the Drake backend."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("pydrake")
+import numpy as np  # noqa: E402
+
+from conftest import ROOT, assert_one_line_error, cli  # noqa: E402
+from fsa_evolve.drake.physics import BaseMotion  # noqa: E402
+from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
+from fsa_evolve.drake.world import DrakeWorld  # noqa: E402
+from fsa_evolve.tasks import manipulation as m  # noqa: E402
+
+REACH_FSA = ROOT / "config" / "fsa" / "reach.yaml"
+SURE = m.WorldConfig(p_move=1.0, p_grasp=1.0, p_place=1.0, p_push=1.0, p_detect=1.0, detect_noise=0.0,
+                     move_noise=0.0)
+
+
+def drake_world(*things: m.Thing, robot=(0.0, 0.0)) -> DrakeWorld:
+    return DrakeWorld(m.Scenario(robot, things), SURE, ik_rng=np.random.default_rng(0))
+
+
+def act(skill: str, params, world, bb) -> str:
+    return m._RUN[skill](m.SPECS[skill].values(params), world, bb, np.random.default_rng(0))
+
+
+def test_the_symbolic_base_clearance_is_the_models() -> None:
+    base = BaseMotion(TableSpec(near_x=m.TABLE_X, width=2 * m.TABLE_HALF_WIDTH))
+    assert base.base_hits_table((m.TABLE_X - m.BASE_CLEARANCE + 0.01, 0.0, 0.0))
+    assert not base.base_hits_table((m.TABLE_X - m.BASE_CLEARANCE - 0.01, 0.0, 0.0))
+
+
+def test_drake_base_motion_stops_at_the_table() -> None:
+    w = drake_world(m.box("object", 0.9, 0.0), robot=(0.0, 0.0))
+    assert act("move_base", (1.0, 0.5), w, {}) == "collided"
+    assert m.TABLE_X - m.BASE_CLEARANCE - 0.03 < w.rx < m.TABLE_X - m.BASE_CLEARANCE + 0.01
+    assert w.collisions == 1
+
+
+def test_a_drake_push_in_reach_moves_the_object_and_a_missed_aim_does_not() -> None:
+    w = drake_world(m.box("object", 0.60, -0.20))  # the robot at the origin: the table 0.40 m ahead
+    bb: dict = {}
+    assert act("detect", (), w, bb) == "succeeded"
+    assert act("push", (0.5,), w, bb) == "succeeded", w.events
+    assert w.pushed and w.pos["object"][0] > 0.65
+    missed = drake_world(m.box("object", 0.60, -0.20))
+    bb = {"objects": {"object": (0.60, -0.30)}}  # 10 cm to the right of the object: no contact
+    assert act("push", (0.5,), missed, bb) == "failed"
+    assert not missed.pushed and missed.pos["object"][0] == pytest.approx(0.60, abs=0.01)
+
+
+def test_drake_grasp_and_place_stack() -> None:
+    w = drake_world(m.box("cube", 0.6, -0.25, (0.05, 0.05, 0.08), mass=0.2),
+                    m.box("base", 0.6, -0.05, (0.09, 0.09, 0.06), mass=1.5))
+    bb: dict = {}
+    act("select", (0.0,), w, bb)
+    act("detect", (), w, bb)
+    assert act("grasp", (), w, bb) == "succeeded", w.events
+    act("select", (0.9,), w, bb)
+    act("detect", (), w, bb)
+    assert act("place", (), w, bb) == "succeeded", w.events
+    assert w.stacked == ("cube", "base")
+
+
+def _report(done) -> dict:
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    for key in ("wall_seconds", "trial_wall_seconds", "workers"):
+        report.pop(key)
+    return report
+
+
+def test_validation_reports_both_backends_and_is_the_same_for_the_same_seed(tmp_path: Path) -> None:
+    args = ("validate", str(REACH_FSA), "--trials", "3", "--seed", "5", "--json")
+    serial = _report(cli(*args, timeout=600))
+    parallel = _report(cli(*args, "--workers", "2", timeout=600))
+    assert serial == parallel
+    for key in ("success_rate", "successes", "trials", "symbolic_success_rate", "outcomes", "disagreements"):
+        assert key in serial
+    assert serial["trials"] == 3 and 0 <= serial["successes"] <= 3
+    assert serial["successes"] == sum(t["drake"] for t in serial["per_trial"])
+    assert len({tuple(t["robot"]) for t in serial["per_trial"]}) == 3  # three different scenarios
+
+
+def test_validate_records_pictures(tmp_path: Path) -> None:
+    out = tmp_path / "rec"
+    done = cli("validate", str(REACH_FSA), "--trials", "1", "--record", str(out), timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert list((out / "trial000").glob("*.png"))
+    assert json.loads((out / "validation.json").read_text())["trials"] == 1
+
+
+def test_validate_refuses_a_task_without_drake_physics(solution_file: Path) -> None:
+    assert_one_line_error(cli("validate", str(solution_file)), "task 'grasp' has no Drake backend")
