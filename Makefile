@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.fsa_evolve-installed
 BUILD_STAMP := $(ROOT)/build/.fsa_evolve-built
 RUN := source $(ROOT)/env.sh &&
-TASK ?= grasp
+TASK ?= reach
 EVOLVE_ARGS ?=
 PYTEST_ARGS ?=
 
@@ -46,6 +46,7 @@ test: deps
 bench: deps
 	@$(RUN) python bench/bench_engine.py
 	@$(RUN) python bench/bench_drake.py
+	@$(RUN) python bench/bench_validate.py
 
 clean:
 	rm -rf build build.log

@@ -217,12 +217,13 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
     assert "evolved an FSA" in done.stdout
 
 
-def test_the_shipped_config_file_is_the_task_defaults_written_out() -> None:
+@pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat"])
+def test_the_shipped_config_file_is_the_task_defaults_written_out(name: str) -> None:
     from fsa_evolve.config import EvolutionConfig, load_config_file
 
-    task = get_task("grasp")
+    task = get_task(name)
     root = Path(__file__).resolve().parents[1]
-    shipped = load_config_file(root / "config" / "grasp.yaml", base=EvolutionConfig())
+    shipped = load_config_file(root / "config" / f"{name}.yaml", base=EvolutionConfig())
     assert shipped == make_config(task.defaults, source="defaults")
 
 

@@ -36,6 +36,27 @@ def test_the_network_is_vectorised_and_bounded(params, inputs) -> None:
     assert np.all((batch >= 0) & (batch <= 1))
 
 
+def _sigmoid_reference(weights, x) -> np.ndarray:
+    """The net as prior_art.md states it: every non-input unit reads every unit through a sigmoid."""
+    w = np.asarray(weights)
+    matrix, bias = w[:m.NN_WEIGHTS].reshape(m.NN_UNITS - m.NN_INPUTS, m.NN_UNITS), w[m.NN_WEIGHTS:]
+    units = np.zeros(m.NN_UNITS)
+    units[:m.NN_INPUTS] = x
+    for _ in range(m.NN_ITERATIONS):
+        units[m.NN_INPUTS:] = 1.0 / (1.0 + np.exp(-(matrix @ units + bias)))
+    return units[-m.NN_OUTPUTS:]
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=m.NN_PARAMS, max_size=m.NN_PARAMS),
+       st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_the_fast_network_is_the_sigmoid_network(params, x0, x1) -> None:
+    weights = m.SPECS["nn_move"].values(params)
+    reference = _sigmoid_reference(weights, [x0, x1])
+    np.testing.assert_allclose(m.nn_step(weights, x0, x1), reference, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(m.nn_outputs(weights, np.array([x0, x1])), reference, rtol=0, atol=1e-12)
+
+
 def test_the_network_reads_its_input() -> None:
     weights = np.zeros(m.NN_PARAMS)
     # One weight from input 0 to the first output unit: that output rises with the input.

@@ -1,4 +1,4 @@
-"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, reachability.
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, report, reachability.
 
 Every bad argument or file, and every file that cannot be read or written, ends in one line
 on stderr and exit status 2; Ctrl-C ends an evolution with status 130 and its last
@@ -102,6 +102,15 @@ def build_parser() -> argparse.ArgumentParser:
                    help="how many trials --record draws; default 1")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
+    p = sub.add_parser("report", help="figures and tables of finished runs (many seeds, any tasks)")
+    p.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories written by 'evolve'")
+    p.add_argument("--out", required=True, help="folder for the PNG figures, summary.md and report.json")
+    p.add_argument("--trials", type=_positive, default=395, help="fresh symbolic scenarios per FSA; default 395")
+    p.add_argument("--drake", type=_whole_number(0, "negative"), default=0, metavar="N",
+                   help="also validate each best FSA on N Drake scenarios; default 0 (use validation.json if any)")
+    p.add_argument("--seed", type=_seed, default=1, help="seed of the test scenarios; default 1")
+    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+
     p = sub.add_parser("reachability", help="build the PR2 reachability map with Drake IK")
     p.add_argument("--out", required=True, help="map file to write (.npz)")
     p.add_argument("--step", type=float, default=0.025, help="grid step in metres; default 0.025")
@@ -120,7 +129,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
-                "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate}[args.command](args)
+                "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
+                "report": cmd_report}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -133,6 +143,16 @@ def main(argv: Sequence[str] | None = None) -> int:
 def evolve_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve evolve.py ARGS`` is ``fsa-evolve evolve ARGS``."""
     return main(["evolve", *(sys.argv[1:] if argv is None else argv)])
+
+
+def report_main(argv: Sequence[str] | None = None) -> int:
+    """``rosrun fsa_evolve report.py ARGS`` is ``fsa-evolve report ARGS``."""
+    return main(["report", *(sys.argv[1:] if argv is None else argv)])
+
+
+def validate_main(argv: Sequence[str] | None = None) -> int:
+    """``rosrun fsa_evolve validate.py ARGS`` is ``fsa-evolve validate ARGS``."""
+    return main(["validate", *(sys.argv[1:] if argv is None else argv)])
 
 
 # --- evolve -----------------------------------------------------------------------------------
@@ -288,8 +308,12 @@ def cmd_tasks(args: argparse.Namespace) -> int:
         print(f"{name}: {task.description}")
         print(f"  machine outcomes: {', '.join(task.outcomes)} (and timeout)")
         for spec in task.library.specs.values():
-            params = ", ".join(f"{p.name} {p.lo:g}..{p.hi:g}{(' ' + p.unit) if p.unit else ''}"
-                               for p in spec.params)
+            if spec.n_params > 6 and len({(p.lo, p.hi) for p in spec.params}) == 1:  # a network's weights
+                first, last = spec.params[0], spec.params[-1]
+                params = f"{spec.n_params} weights {first.name}..{last.name}, each {first.lo:g}..{first.hi:g}"
+            else:
+                params = ", ".join(f"{p.name} {p.lo:g}..{p.hi:g}{(' ' + p.unit) if p.unit else ''}"
+                                   for p in spec.params)
             print(f"  {spec.name}: outcomes {', '.join(spec.outcomes)}" + (f"; params {params}" if params else ""))
     return 0
 
@@ -373,4 +397,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(f"    ... {len(disagreements) - 10} more (see --json)")
     if args.record:
         print(f"  pictures and the full report: {args.record}/")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from fsa_evolve.report import make_report
+
+    with make_executor(args.workers) as executor:
+        report = make_report(args.runs, args.out, trials=args.trials, seed=args.seed, executor=executor,
+                             drake_trials=args.drake,
+                             progress=lambda run: print(f"  tested {run}", file=sys.stderr))
+    for name, task in report["tasks"].items():
+        rates = [row["symbolic"]["success_rate"] for row in task["runs"]]
+        print(f"{name}: {len(rates)} runs, {task['converged']} converged; symbolic success "
+              f"{min(rates):.1%} to {max(rates):.1%} on {args.trials} scenarios each")
+    print(f"wrote {args.out}/summary.md, report.json and the figures")
     return 0

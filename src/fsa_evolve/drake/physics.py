@@ -250,9 +250,10 @@ class Scene:
         return cls(plant, builder.Build(), model, bodies, joints)
 
     def run(self, schedule: list[tuple[float, np.ndarray, float]], poses: dict[str, RigidTransform],
-            probes: Sequence[float]) -> list[dict[str, RigidTransform]]:
-        """Start at the schedule's first knot; return every box's pose, and the tool's (key
-        ``TOOL_KEY``), at each probe time (in increasing order)."""
+            probes: Sequence[float], fingers: float | None = None) -> list[dict[str, RigidTransform]]:
+        """Start at the schedule's first knot (the fingers at ``fingers`` if given: around an
+        object already held); return every box's pose, and the tool's (key ``TOOL_KEY``), at
+        each probe time (in increasing order)."""
         plant, model = self.plant, self.model
         simulator = Simulator(self.diagram)
         context = simulator.get_mutable_context()
@@ -263,7 +264,7 @@ class Scene:
         for name, value in zip(self.joints, q_start):
             q[plant.GetJointByName(name, model).position_start()] = value
         for name in FINGERS:
-            q[plant.GetJointByName(name, model).position_start()] = opening
+            q[plant.GetJointByName(name, model).position_start()] = opening if fingers is None else fingers
         plant.SetPositions(plant_context, q)
         for name, X_WO in poses.items():
             plant.SetFreeBodyPose(plant_context, self.boxes[name], X_WO)
@@ -278,10 +279,10 @@ class Scene:
 
 
 def _record(path: str | Path, scene: Scene, schedule: list, poses: dict, boxes: dict[str, Item],
-            table: TableSpec, end_time: float, title: str, frames: int = 8) -> None:
+            table: TableSpec, end_time: float, title: str, frames: int = 8, fingers: float | None = None) -> None:
     """Run the scene again, sampling ``frames`` moments, and draw them as a PNG strip."""
     times = list(np.linspace(0.0, end_time, frames))
-    snaps = scene.run(schedule, poses, times)
+    snaps = scene.run(schedule, poses, times, fingers)
     strip = [{"t": t, "tool": snap[TOOL_KEY].translation(), "tool_axis": snap[TOOL_KEY].rotation().col(0),
               "boxes": {name: (snap[name].translation(), (o.depth, o.width, o.height), _tilt(snap[name]))
                         for name, o in boxes.items()}} for t, snap in zip(times, snaps)]
@@ -430,6 +431,72 @@ def simulate_grasp_and_place(
         return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
     done = "in the bag" if bottom.kind == "bag" else "stacked"
     return GraspPlaceResult("succeeded", f"{done}, {offset * 100:.1f} cm off centre", **common)
+
+
+def simulate_place(
+    held: tuple[float, float],
+    place: tuple[float, float],
+    *,
+    top: Item,
+    bottom: Item,
+    table: TableSpec = TableSpec(),
+    time_step: float = 0.001,
+    speed: float = 0.15,
+    record: str | Path | None = None,
+    aim_place: tuple[float, float] | None = None,
+) -> GraspPlaceResult:
+    """Carry ``top``, held in the closed fingers above ``held`` at carrying height, to
+    ``aim_place`` (default ``place``), lower it onto ``bottom`` standing at ``place``, let go.
+
+    The simulation starts with the item already in the hand, as a grasp left it (fingertips
+    2.5 cm below its top): a place after a grasp and a drive, without re-running the grasp.
+    """
+    started = time.perf_counter()
+    kin = kinematics(table)
+    carry_z = table.height + bottom.height + top.height + 0.06
+    drop_xy = aim_place or place
+    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
+    release_z = rest + top.height - 0.025 + 0.005
+    corners = [[*held, carry_z], [*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
+    path = cartesian_path(kin, corners, [0.0, 0.0, -1.0])
+    if path is None:
+        return GraspPlaceResult("unreachable", "no collision-free IK path for the place",
+                                wall_seconds=time.perf_counter() - started)
+    open_, closed = 0.04, 0.0
+    schedule = [(0.0, path[0][0], closed)]
+
+    def travel(i: int) -> float:
+        return max(0.3, float(np.linalg.norm(np.subtract(corners[i], corners[i - 1]))) / speed)
+
+    settled = _follow(schedule, [schedule[-1][1]], closed, 0.4)  # the grip settles
+    _follow(schedule, path[1], closed, travel(1))  # carry
+    _follow(schedule, path[2], closed, travel(2))  # lower
+    _follow(schedule, [schedule[-1][1]], open_, 0.5)  # release
+    _follow(schedule, path[3], open_, travel(3))  # retreat
+    end_time = schedule[-1][0] + 0.5
+    items = {"top": top, "bottom": bottom}
+    scene = Scene.build(table, items, schedule, kin.joints, time_step)
+    poses = {"top": RigidTransform([*held, carry_z - top.height / 2 + 0.025]),
+             "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
+    grip = min(top.width, top.depth) / 2
+    at_start, final = scene.run(schedule, poses, [settled, end_time], fingers=grip)
+    if record is not None:
+        _record(record, scene, schedule, poses, items, table, end_time,
+                f"place at ({place[0]:.2f}, {place[1]:.2f})", fingers=grip)
+    held_ok = bool(at_start["top"].translation()[2] > carry_z - top.height / 2 - 0.02)
+    p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
+    stacked = bottom.holds(final["bottom"], top, final["top"])
+    common = dict(lifted=held_ok, stacked=stacked, offset=float(np.hypot(*(p_top[:2] - p_bottom[:2]))),
+                  tilt=_tilt(final["top"]), sim_seconds=end_time, top_xy=(float(p_top[0]), float(p_top[1])),
+                  bottom_xy=(float(p_bottom[0]), float(p_bottom[1])), top_z=float(p_top[2]),
+                  wall_seconds=time.perf_counter() - started)
+    if not held_ok:
+        return GraspPlaceResult("failed", "the item slipped out of the hand", **common)
+    if not stacked:
+        where = "in the bag" if bottom.kind == "bag" else "resting on the other one"
+        return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
+    done = "in the bag" if bottom.kind == "bag" else "stacked"
+    return GraspPlaceResult("succeeded", f"{done}, {common['offset'] * 100:.1f} cm off centre", **common)
 
 
 @dataclass(frozen=True)

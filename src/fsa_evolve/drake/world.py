@@ -9,9 +9,9 @@ them, are the same on both backends; what differs is what decides an outcome:
 - ``check_reachable``: IK on the robot model for the pose seen, with the table where it is.
 - ``push``: a SAP contact simulation of the gripper pushing the object, aimed at where the
   robot believes the object is; the object's resulting pose decides.
-- ``grasp``: a simulation of closing the fingers and lifting; ``place``: one of carrying the
-  held object from where it is held onto the other and letting go (each simulation starts
-  from the scene as it stands, so a place re-runs the lift of the object it carries).
+- ``grasp``: a simulation of closing the fingers and lifting; ``place``: one that starts with
+  the object in the closed hand at carrying height (where the grasp left it, relative to
+  the base), carries it over the other, lowers it and lets go.
 
 Random events that are not physics (a detection missed, a motion aborted, noise on a
 motion) come from the same draws as in the symbolic world. Drake scenes put the robot at
@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fsa_evolve.drake.physics import BaseMotion, Item, simulate_grasp_and_place, simulate_push
+from fsa_evolve.drake.physics import BaseMotion, Item, simulate_grasp_and_place, simulate_place, simulate_push
 from fsa_evolve.drake.pr2 import TableSpec
 from fsa_evolve.drake.reachability import ObjectSpec, query
 from fsa_evolve.tasks.manipulation import (TABLE_HALF_WIDTH, TABLE_HEIGHT, TABLE_X, Scenario, Thing,
@@ -118,9 +118,9 @@ class DrakeWorld(WorldState):
         top = self.held
         if not self.place_allowed(name, rng):
             return "failed"
-        result = simulate_grasp_and_place(self.in_base(top), self.in_base(name), top=item(self.things[top]),
-                                          bottom=item(self.things[name]), table=self.table(), aim_place=aim,
-                                          record=self._picture("place"))
+        result = simulate_place(self.in_base(top), self.in_base(name), top=item(self.things[top]),
+                                bottom=item(self.things[name]), table=self.table(), aim_place=aim,
+                                record=self._picture("place"))
         self.events.append(f"place: {result.reason}")
         if result.outcome == "unreachable":
             return "failed"

@@ -37,7 +37,20 @@ def _reach() -> Task:
     return make_task()
 
 
-_FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach}
+def _stack() -> Task:
+    from fsa_evolve.tasks.stack import make_task
+
+    return make_task(reuse=True)
+
+
+def _stack_flat() -> Task:
+    from fsa_evolve.tasks.stack import make_task
+
+    return make_task(reuse=False)
+
+
+_FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach, "stack": _stack,
+                                             "stack_flat": _stack_flat}
 _CACHE: dict[str, Task] = {}
 
 

@@ -1,0 +1,84 @@
+"""Task "stack": two objects of different shapes on the table; put one on (or into) the other.
+
+The small object is a box, a cylinder or a bottle; the large one a box, a cylinder or an
+open bag. Either may be out of the arm's reach at the start. Success: at the end one rests
+on the other (symbolically: a place the support can hold; in Drake: the top object rests
+on, or in, the other after settling) and the FSA ends with ``succeeded``.
+
+Two variants make the paper's argument for reuse: ``stack`` may call the evolved reach FSA
+as a skill (``fsa:reach.yaml``, the file shipped in ``config/fsa``); ``stack_flat`` has the
+same skills without it, so it must evolve its own way of moving to the objects.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fsa_evolve.fsa import Episode
+from fsa_evolve.hierarchy import fsa_skill
+from fsa_evolve.tasks import Task
+from fsa_evolve.tasks.manipulation import TABLE_X, Scenario, SymbolicWorld, Thing, WorldFactory, library
+
+FLAT_SKILLS = ("select", "detect", "nn_move", "check_reachable", "grasp", "place", "open_gripper")
+REACH_SKILL = "fsa:reach.yaml"
+EDGE = (0.40, 0.80)
+DEPTH = (0.05, 0.30)
+LATERAL = (-0.90, 0.70)
+SMALL = {"box": (0.05, 0.05, 0.08), "cylinder": (0.05, 0.05, 0.10), "bottle": (0.06, 0.06, 0.18)}
+LARGE = {"box": (0.10, 0.10, 0.06), "cylinder": (0.11, 0.11, 0.06), "bag": (0.14, 0.14, 0.10)}
+GRASP_SPOT = (0.60, -0.15)  # a base-frame spot the arm grasps and places from easily: the shaping target
+
+
+def make_scenario(rng: np.random.Generator) -> Scenario:
+    e = EDGE[0] + (EDGE[1] - EDGE[0]) * rng.random()
+    small_kind = tuple(SMALL)[int(rng.integers(len(SMALL)))]
+    large_kind = tuple(LARGE)[int(rng.integers(len(LARGE)))]
+    while True:
+        u = DEPTH[0] + (DEPTH[1] - DEPTH[0]) * rng.random(2)
+        y = LATERAL[0] + (LATERAL[1] - LATERAL[0]) * rng.random(2)
+        if abs(y[0] - y[1]) >= 0.25:
+            break
+    small = Thing("small", small_kind, *SMALL[small_kind], x=TABLE_X + u[0], y=y[0], mass=0.2)
+    large = Thing("large", large_kind, *LARGE[large_kind], x=TABLE_X + u[1], y=y[1],
+                  mass=0.4 if large_kind == "bag" else 1.5)
+    return Scenario(robot=(TABLE_X - e, 0.0), things=(small, large))
+
+
+def score(world: SymbolicWorld, episode: Episode) -> tuple[float, bool]:
+    """0 for a clean stack (plus 0.05 per collision with the table); 0.8 for a stack not
+    reported; 2 for a false claim; 1.2 if it ends holding something; else 1.5 + the small
+    object's distance from an easy grasping spot."""
+    if world.stacked is not None:
+        if episode.outcome == "succeeded":
+            return 0.05 * min(world.collisions, 4), True
+        return 0.8, False
+    if episode.outcome == "succeeded":
+        return 2.0, False
+    if world.held is not None:
+        return 1.2, False
+    if "small" in world.fallen:
+        return 2.0, False
+    bx, by = world.in_base("small")
+    return 1.5 + 0.5 * min(math.hypot(bx - GRASP_SPOT[0], by - GRASP_SPOT[1]) / 1.5, 1.0), False
+
+
+DEFAULTS = {"population": 100, "trials": 10, "budget": 40, "target_fitness": 0.03,
+            "stall_generations": 100, "generations": 300}
+
+
+def make_task(reuse: bool = True) -> Task:
+    skills = library(FLAT_SKILLS)
+    if reuse:
+        inner = library(("detect", "nn_move", "check_reachable", "push"))
+        skills = type(skills).of([*skills.skills.values(), fsa_skill(REACH_SKILL, inner)])
+    return Task(
+        name="stack" if reuse else "stack_flat",
+        description=("stack one of two objects on the other" +
+                     (", with the evolved reach FSA as a skill" if reuse else ", without reusing an evolved FSA")),
+        library=skills,
+        make_world=WorldFactory(make_scenario),
+        score=score,
+        defaults=DEFAULTS,
+    )

@@ -1,0 +1,113 @@
+"""Hierarchical reuse (fsa:<file> skills), component replacement, and the report of many runs."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import ROOT, assert_one_line_error, cli
+from fsa_evolve.errors import InputError
+from fsa_evolve.evaluation import make_rng
+from fsa_evolve.fsa import CompiledFsa
+from fsa_evolve.fsa_io import load_fsa
+from fsa_evolve.hierarchy import fsa_skill
+from fsa_evolve.skills import Skill
+from fsa_evolve.tasks import get_task
+from fsa_evolve.tasks import manipulation as m
+
+REACH_FSA = ROOT / "config" / "fsa" / "reach.yaml"
+
+
+def test_an_evolved_fsa_runs_as_one_skill_with_its_own_outcomes() -> None:
+    reach = get_task("reach")
+    skill = fsa_skill("fsa:reach.yaml", reach.library)
+    assert skill.spec.outcomes == ("succeeded", "failed", "timeout")
+    direct = CompiledFsa(load_fsa(REACH_FSA, reach.library.specs), reach.library)
+    for k in range(20):
+        a, b = reach.make_world(make_rng(4, k)), reach.make_world(make_rng(4, k))
+        outcome = skill.run((), a, {}, make_rng(5, k))
+        episode = direct.run(b, rng=make_rng(5, k), budget=30)
+        assert outcome == episode.outcome
+        assert (a.rx, a.ry, a.pushed) == (b.rx, b.ry, b.pushed)
+
+
+def test_the_stack_task_offers_the_reach_fsa_and_the_flat_one_does_not() -> None:
+    assert "fsa:reach.yaml" in get_task("stack").library
+    assert "fsa:reach.yaml" not in get_task("stack_flat").library
+    assert set(get_task("stack_flat").library.names) < set(get_task("stack").library.names)
+
+
+def test_an_fsa_skill_may_not_call_fsa_skills(tmp_path: Path) -> None:
+    nested = tmp_path / "nested.yaml"
+    nested.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: stack\nstart: r\n"
+                      "outcomes: [succeeded, failed]\nstates:\n  r:\n    skill: fsa:reach.yaml\n    params: []\n"
+                      "    transitions: {succeeded: succeeded, failed: failed, timeout: failed}\n")
+    with pytest.raises(InputError, match="may not itself call FSA skills"):
+        fsa_skill(f"fsa:{nested}", get_task("stack").library)
+
+
+def test_a_better_push_replaces_the_old_one_without_touching_the_fsa_file() -> None:
+    """The paper's component replacement: swap an implementation, keep the evolved file."""
+    before = hashlib.sha256(REACH_FSA.read_bytes()).hexdigest()
+    reach = get_task("reach")
+    fsa = load_fsa(REACH_FSA, reach.library.specs)
+
+    def careful_push(values, world, bb, rng):  # never slips: the config's push odds do not apply
+        estimate = bb.get("objects", {}).get("object")
+        if estimate is None or not world.push_path_reachable(estimate, values[0]):
+            return "failed"
+        x, y = world.pos["object"]
+        world.pos["object"] = (x + values[0], y)
+        world.pushed = True
+        return "succeeded"
+
+    better = reach.library.replace(Skill(m.SPECS["push"], careful_push, backend="symbolic-v2"))
+    rates = []
+    for library in (reach.library, better):
+        compiled = CompiledFsa(fsa, library)
+        wins = 0
+        for k in range(200):
+            world = reach.make_world(make_rng(9, k))
+            episode = compiled.run(world, rng=make_rng(9, k, 1), budget=30)
+            wins += reach.score(world, episode)[1]
+        rates.append(wins / 200)
+    assert rates[1] >= rates[0] - 0.02 and rates[1] >= 0.9
+    assert hashlib.sha256(REACH_FSA.read_bytes()).hexdigest() == before
+
+
+def _tiny_run(tmp_path: Path, seed: int) -> Path:
+    out = tmp_path / f"reach-s{seed}"
+    cli("evolve", "--task", "reach", "--seed", str(seed), "--population", "12", "--generations", "4",
+        "--out", str(out), check=True)
+    return out
+
+
+def test_report_draws_and_tabulates_runs_of_several_seeds(tmp_path: Path) -> None:
+    runs = [_tiny_run(tmp_path, s) for s in (1, 2)]
+    out = tmp_path / "report"
+    done = cli("report", *map(str, runs), "--out", str(out), "--trials", "50")
+    assert done.returncode == 0, done.stderr
+    for name in ("summary.md", "report.json", "fitness_reach.png", "best_reach.yaml"):
+        assert (out / name).is_file(), name
+    report = json.loads((out / "report.json").read_text())
+    rows = report["tasks"]["reach"]["runs"]
+    assert [row["seed"] for row in rows] == [1, 2]
+    assert all(row["symbolic"]["trials"] == 50 and row["generations"] == 4 for row in rows)
+    summary = (out / "summary.md").read_text()
+    assert "| 1 | 4 |" in summary and "| 2 | 4 |" in summary
+
+
+def test_report_refuses_a_folder_that_is_not_a_run(tmp_path: Path) -> None:
+    assert_one_line_error(cli("report", str(tmp_path), "--out", str(tmp_path / "r")), "not a run directory")
+
+
+def test_nn_weights_start_small() -> None:
+    from fsa_evolve.genome import random_params
+
+    params = np.array([random_params(m.SPECS["nn_move"], rng=np.random.default_rng(s)) for s in range(50)])
+    assert np.all(np.abs(params - 0.5) <= m.NN_INIT / 2 + 1e-12)
+    assert params.std() > 0.01
