@@ -67,6 +67,24 @@ def bench_episodes(episodes: int) -> dict:
             "random_fsa_episodes_per_s": episodes / r_seconds, "random_fsa_mean_steps": r_steps / episodes}
 
 
+def bench_shipped(name: str, episodes: int) -> dict | None:
+    """Episodes of the evolved FSA shipped for a manipulation task (config/fsa/<task>.yaml)."""
+    path = ROOT / "config" / "fsa" / f"{name}.yaml"
+    if not path.is_file():
+        return None
+    task = get_task(name)
+    compiled = CompiledFsa(load_fsa(path, task.library.specs), task.library)
+    rngs = [make_rng(0, k) for k in range(episodes)]
+    worlds = [task.make_world(rng) for rng in rngs]
+    steps = 0
+    start = time.perf_counter()
+    for world, rng in zip(worlds, rngs):
+        steps += compiled.run(world, rng=rng, budget=int(task.defaults["budget"]), record=False).steps
+    seconds = time.perf_counter() - start
+    return {"task": name, "episodes": episodes, "steps_per_s": steps / seconds, "us_per_step": 1e6 * seconds / steps,
+            "episodes_per_s": episodes / seconds, "mean_steps": steps / episodes}
+
+
 def _job_batch(_: int) -> float:
     """Wall seconds of one fixed batch of breed-and-evaluate jobs (for the capacity probe)."""
     task = get_task("grasp")
@@ -123,7 +141,8 @@ def main() -> None:
     args = parser.parse_args()
     scale = 0.1 if args.quick else 1.0
     result = {"machine": machine(), "interpreter": bench_episodes(int(20000 * scale)),
-              "capacity": bench_capacity(), "ga": []}
+              "capacity": bench_capacity(), "ga": [],
+              "shipped": [r for r in (bench_shipped(t, int(5000 * scale)) for t in ("reach", "stack")) if r]}
     for trials in (1, 10):
         for workers in (1, 2):
             gens = max(2, int((200 if trials == 1 else 40) * scale))
@@ -137,6 +156,9 @@ def main() -> None:
           f"episodes/s ({i['mean_steps']:.1f} steps each)")
     print(f"interpreter, random FSAs:       {i['random_fsa_steps_per_s']:,.0f} steps/s, "
           f"{i['random_fsa_episodes_per_s']:,.0f} episodes/s ({i['random_fsa_mean_steps']:.1f} steps each)")
+    for r in result["shipped"]:
+        print(f"interpreter, shipped {r['task']} FSA: {r['us_per_step']:.1f} us/step, {r['episodes_per_s']:,.0f} "
+              f"episodes/s ({r['mean_steps']:.1f} steps each; an fsa: skill's inner steps count as one)")
     c = result["capacity"]
     print(f"parallel capacity of this machine for this workload: {c['capacity']:.2f} cores of 2 "
           f"(a batch alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s)")

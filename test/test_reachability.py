@@ -18,7 +18,7 @@ def test_the_shipped_map_loads_with_numpy_only() -> None:
     assert set(rmap.grids) == set(MODES)
     for mode in MODES:
         assert 0.05 < rmap.fraction(mode) < 0.9, mode
-    assert rmap.meta["check"]["agreement"] >= 0.95
+    assert all(rmap.meta["check"][mode]["agreement"] >= 0.98 for mode in ("push", "top_grasp", "side_grasp"))
     # Right in front of the right shoulder it reaches; two metres away it does not.
     assert rmap.reachable("top_grasp", 0.6, -0.2)
     assert not rmap.reachable("top_grasp", 2.0, 0.0)

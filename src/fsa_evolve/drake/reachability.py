@@ -30,7 +30,7 @@ from fsa_evolve.reachability import MODES, ReachabilityMap
 
 SHOULDER_B = (-0.05, -0.188)  # the right shoulder's pan axis in the base frame (x, y)
 APPROACH_TOLERANCE = 0.2
-IK_SEEDS = 6  # random restarts after the nominal guess
+IK_SEEDS = 12  # random restarts after the nominal guess: with 6, two runs disagreed on 2.3 % of push poses
 MAP_SEED = 20261214
 
 

@@ -48,20 +48,23 @@ def make_scenario(rng: np.random.Generator) -> Scenario:
 
 def score(world: SymbolicWorld, episode: Episode) -> tuple[float, bool]:
     """0 for a clean stack (plus 0.05 per collision with the table); 0.8 for a stack not
-    reported; 2 for a false claim; 1.2 if it ends holding something; else 1.5 + the small
-    object's distance from an easy grasping spot."""
+    reported; 2 for a false claim or a small object knocked off the table; holding it, 1 to
+    1.2 by how far the large object is from an easy placing spot; else 1.3 to 1.8 by how far
+    the small one is from an easy grasping spot."""
     if world.stacked is not None:
         if episode.outcome == "succeeded":
             return 0.05 * min(world.collisions, 4), True
         return 0.8, False
-    if episode.outcome == "succeeded":
+    if episode.outcome == "succeeded" or "small" in world.fallen:
         return 2.0, False
     if world.held is not None:
-        return 1.2, False
-    if "small" in world.fallen:
-        return 2.0, False
-    bx, by = world.in_base("small")
-    return 1.5 + 0.5 * min(math.hypot(bx - GRASP_SPOT[0], by - GRASP_SPOT[1]) / 1.5, 1.0), False
+        return 1.0 + 0.2 * _gap(world, "large"), False
+    return 1.3 + 0.5 * _gap(world, "small"), False
+
+
+def _gap(world: SymbolicWorld, name: str) -> float:
+    bx, by = world.in_base(name)
+    return min(math.hypot(bx - GRASP_SPOT[0], by - GRASP_SPOT[1]) / 1.5, 1.0)
 
 
 DEFAULTS = {"population": 100, "trials": 10, "budget": 40, "target_fitness": 0.03,

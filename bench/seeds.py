@@ -1,0 +1,55 @@
+"""The many-seed experiments of the README: evolve a task with seeds 1..N, then report.
+
+    python bench/seeds.py reach [--seeds 10] [--parallel 2] [--drake 40] [--out bench/results/seeds]
+
+Each run is ``fsa-evolve evolve --task T --seed S --out OUT/T-sS`` as a subprocess (a run that
+finished earlier is kept, one that did not is resumed), ``--parallel`` at a time; then
+``fsa-evolve report`` over all of them (395 symbolic scenarios each, and ``--drake`` Drake
+scenarios each) writes OUT/T-report/summary.md and its figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def evolve(task: str, seed: int, out: Path) -> Path:
+    run = out / f"{task}-s{seed}"
+    if (run / "summary.json").is_file():
+        return run
+    args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", task, "--seed", str(seed), "--out", str(run)]
+    if (run / "checkpoint.json").is_file():
+        args.append("--resume")
+    with open(out / f"{task}-s{seed}.log", "w") as log:
+        subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, check=True)
+    return run
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("task")
+    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--parallel", type=int, default=2)
+    parser.add_argument("--drake", type=int, default=0, help="Drake scenarios per best FSA in the report")
+    parser.add_argument("--workers", type=int, default=2, help="processes of the report's evaluations")
+    parser.add_argument("--out", default=str(ROOT / "bench" / "results" / "seeds"))
+    args = parser.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with ThreadPoolExecutor(args.parallel) as pool:
+        runs = list(pool.map(lambda s: evolve(args.task, s, out), range(1, args.seeds + 1)))
+    report = out / f"{args.task}-report"
+    subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
+                    "--drake", str(args.drake), "--workers", str(args.workers)], check=True)
+    print((report / "summary.md").read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
