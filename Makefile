@@ -8,6 +8,8 @@ VENV_STAMP := $(VENV)/.fsa_evolve-installed
 BUILD_STAMP := $(ROOT)/build/.fsa_evolve-built
 RUN := source $(ROOT)/env.sh &&
 TASK ?= reach
+# Seed 6 is the run whose FSA ships as config/fsa/reach.yaml: make evolve repeats it exactly.
+SEED ?= 6
 EVOLVE_ARGS ?=
 PYTEST_ARGS ?=
 
@@ -38,7 +40,7 @@ $(BUILD_STAMP): CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wild
 	@touch $@
 
 evolve: deps
-	@$(RUN) fsa-evolve evolve --task $(TASK) $(EVOLVE_ARGS)
+	@$(RUN) fsa-evolve evolve --task $(TASK) --seed $(SEED) $(EVOLVE_ARGS)
 
 test: deps
 	@$(RUN) python -m pytest $(PYTEST_ARGS)

@@ -111,3 +111,15 @@ def test_nn_weights_start_small() -> None:
     params = np.array([random_params(m.SPECS["nn_move"], rng=np.random.default_rng(s)) for s in range(50)])
     assert np.all(np.abs(params - 0.5) <= m.NN_INIT / 2 + 1e-12)
     assert params.std() > 0.01
+
+
+def test_the_shipped_reach_fsa_is_what_its_recorded_run_evolves(tmp_path: Path) -> None:
+    """Provenance you can check: the seed in the shipped file's provenance evolves that very FSA."""
+    import yaml
+
+    shipped = yaml.safe_load(REACH_FSA.read_text())
+    seed = shipped["provenance"]["seed"]
+    out = tmp_path / "again"
+    cli("evolve", "--task", "reach", "--seed", str(seed), "--out", str(out), check=True, timeout=900)
+    again = yaml.safe_load((out / "best.yaml").read_text())
+    assert again["states"] == shipped["states"] and again["start"] == shipped["start"]

@@ -257,7 +257,14 @@ class SymbolicWorld(WorldState):
 # The skills, written once for any Physics.
 
 def _target(bb: Blackboard, world: Physics) -> str:
-    return bb.get("target") or world.names()[0]
+    """The selected object (by default the first); while it is in the hand, the next one, so
+    that after a grasp the skills turn to where the held object should go."""
+    name = bb.get("target") or world.names()[0]
+    if bb.get("holding") == name:
+        others = [other for other in world.names() if other != name]
+        if others:
+            return others[0]
+    return name
 
 
 def _estimate(bb: Blackboard, world: Physics) -> tuple[float, float] | None:
