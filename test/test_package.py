@@ -113,3 +113,16 @@ def test_ros_flag_without_a_master_is_a_one_line_error(tmp_path) -> None:
     done = cli("evolve", "--ros", "--generations", "2", "--population", "10", "--out", str(tmp_path / "r"),
                env={"ROS_MASTER_URI": f"http://127.0.0.1:{free_port()}"}, timeout=60)
     assert_one_line_error(done, "--ros: no ROS master answers")
+
+
+def test_a_two_line_script_can_start_worker_processes(tmp_path) -> None:
+    """Pool workers must not re-run the unguarded shim (they would run the command again)."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "evolve.py"), "--task", "reach", "--generations",
+                           "2", "--population", "10", "--workers", "2", "--out", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert (out / "best.yaml").is_file()

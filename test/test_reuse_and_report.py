@@ -123,3 +123,15 @@ def test_the_shipped_reach_fsa_is_what_its_recorded_run_evolves(tmp_path: Path) 
     cli("evolve", "--task", "reach", "--seed", str(seed), "--out", str(out), check=True, timeout=900)
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
+
+
+def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks() -> None:
+    stack = get_task("stack")
+    fsa = load_fsa(ROOT / "config" / "fsa" / "stack.yaml", stack.library.specs)
+    assert "fsa:reach.yaml" in fsa.skills_used
+    compiled = CompiledFsa(fsa, stack.library)
+    wins = 0
+    for k in range(100):
+        world = stack.make_world(make_rng(11, k))
+        wins += stack.score(world, compiled.run(world, rng=make_rng(11, k, 1), budget=40))[1]
+    assert wins >= 85

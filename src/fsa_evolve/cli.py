@@ -8,6 +8,7 @@ checkpoint intact.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import sys
 import time
@@ -125,7 +126,21 @@ def _strip_ros_args(argv: Sequence[str]) -> list[str]:
     return [arg for arg in argv if ":=" not in arg]
 
 
+def _guard_main_script() -> None:
+    """Let worker processes start from a two-line script (scripts/evolve.py).
+
+    Forkserver and spawn workers re-run the parent's ``__main__`` by path unless it was
+    imported by module name, and a shim has no ``if __name__ == "__main__"`` guard. Naming
+    this module as the main one makes workers import it instead, which runs nothing.
+    """
+    main_module = sys.modules.get("__main__")
+    if main_module is not None and getattr(main_module, "__spec__", None) is None \
+            and getattr(main_module, "__file__", None):
+        main_module.__spec__ = importlib.util.find_spec(__name__)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _guard_main_script()
     args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,

@@ -7,6 +7,7 @@ one out-edge per outcome of its skill, and every state is reachable from ``start
 
 from __future__ import annotations
 
+import re
 from collections import deque
 from typing import Any, Sequence
 
@@ -130,6 +131,14 @@ def prune(genome: Genome) -> Genome:
     return genome
 
 
+def state_stem(skill: str) -> str:
+    """The stem of a state's name: the skill, or ``fsa_reach`` for ``fsa:reach.yaml``, so that
+    names stay valid ROS parameter names (letters, digits, underscores)."""
+    if skill.startswith("fsa:"):
+        skill = "fsa_" + skill[4:].rsplit("/", 1)[-1].removesuffix(".yaml")
+    return re.sub(r"[^A-Za-z0-9_]", "_", skill)
+
+
 def genome_to_fsa(genome: Genome) -> SkillFsa:
     """Name states ``<skill>_<k>`` in breadth-first order from the start: stable and readable."""
     order: list[int] = []
@@ -147,9 +156,9 @@ def genome_to_fsa(genome: Genome) -> SkillFsa:
     counts: dict[str, int] = {}
     names: dict[int, str] = {}
     for node in order:
-        skill = genome.skill(node)
-        counts[skill] = counts.get(skill, 0) + 1
-        names[node] = f"{skill}_{counts[skill]}"
+        stem = state_stem(genome.skill(node))
+        counts[stem] = counts.get(stem, 0) + 1
+        names[node] = f"{stem}_{counts[stem]}"
     states = []
     for node in order:
         targets = genome.targets(node)
