@@ -88,15 +88,18 @@ def _tiny_run(tmp_path: Path, seed: int) -> Path:
 
 def test_report_draws_and_tabulates_runs_of_several_seeds(tmp_path: Path) -> None:
     runs = [_tiny_run(tmp_path, s) for s in (1, 2)]
+    # A Drake validation left in the first run's folder joins the report.
+    cli("validate", str(runs[0] / "best.yaml"), "--trials", "2", "--record", str(runs[0]), check=True, timeout=600)
     out = tmp_path / "report"
     done = cli("report", *map(str, runs), "--out", str(out), "--trials", "50")
     assert done.returncode == 0, done.stderr
-    for name in ("summary.md", "report.json", "fitness_reach.png", "best_reach.yaml"):
+    for name in ("summary.md", "report.json", "fitness_reach.png", "best_reach.yaml", "backends_reach.png"):
         assert (out / name).is_file(), name
     report = json.loads((out / "report.json").read_text())
     rows = report["tasks"]["reach"]["runs"]
     assert [row["seed"] for row in rows] == [1, 2]
     assert all(row["symbolic"]["trials"] == 50 and row["generations"] == 4 for row in rows)
+    assert rows[0]["drake"]["trials"] == 2 and rows[1]["drake"] is None
     summary = (out / "summary.md").read_text()
     assert "| 1 | 4 |" in summary and "| 2 | 4 |" in summary
 

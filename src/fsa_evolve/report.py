@@ -85,6 +85,32 @@ def plot_seeds(histories: Sequence[Sequence[dict[str, Any]]], out: Path, *, titl
     return _save(fig, out, dpi=110)
 
 
+def plot_backends(group: Sequence[dict[str, Any]], out: Path, *, title: str) -> Path:
+    """Per seed: symbolic and Drake success rates side by side, with their 95 % intervals."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    xs = np.arange(len(group))
+    for offset, label, color, get in ((-0.2, "symbolic", "#1565c0", lambda r: r["symbolic"]),
+                                      (0.2, "Drake", "#ef6c00", lambda r: r["validation"])):
+        rates, low, high = [], [], []
+        for r in group:
+            data = get(r)
+            k, n = (data["successes"], data["trials"]) if data else (0, 0)
+            lo, hi = wilson_interval(k, n) if n else (0.0, 0.0)
+            rates.append(k / n if n else 0.0)
+            low.append(rates[-1] - lo)
+            high.append(hi - rates[-1])
+        ax.bar(xs + offset, rates, width=0.4, color=color, label=label, yerr=[low, high], capsize=2)
+    ax.set_xticks(xs, [str(r["seed"]) for r in group])
+    ax.set_xlabel("seed")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(title)
+    ax.legend(loc="lower right")
+    ax.grid(alpha=0.3, axis="y")
+    return _save(fig, out, dpi=110)
+
+
 def _rate(successes: int, trials: int) -> str:
     low, high = wilson_interval(successes, trials)
     return f"{successes / trials:.1%} ({successes}/{trials}; {low:.1%} to {high:.1%})"
@@ -130,6 +156,10 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
         converged = [r for r in group if r["summary"].get("stop_reason") == "target"]
         pooled = sum(r["symbolic"]["successes"] for r in group), sum(r["symbolic"]["trials"] for r in group)
         lines += [f"## Task {name}", "", f"![fitness]({figure.name})", ""]
+        if any(r["validation"] for r in group):
+            compared = plot_backends(group, out / f"backends_{name}.png",
+                                     title=f"task {name}: symbolic and Drake success per seed")
+            lines += [f"![symbolic and Drake]({compared.name})", ""]
         if drawing is not None:
             lines += [f"Best FSA (seed {best['seed']}, file `best_{name}.yaml`):", "", f"![best]({drawing.name})", ""]
         header = "| seed | generations | stopped | states | symbolic success | Drake success |"
