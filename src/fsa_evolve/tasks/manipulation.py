@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Callable, Protocol
 
 import numpy as np
 
@@ -491,7 +491,7 @@ def library(names: tuple[str, ...], backend: str = "symbolic") -> SkillLibrary:
 class WorldFactory:
     """Scenario generator plus symbolic world for a task (picklable, the map loaded lazily)."""
 
-    make_scenario: object  # Callable[[np.random.Generator], Scenario]
+    make_scenario: Callable[[np.random.Generator], Scenario]
     config: WorldConfig = field(default_factory=WorldConfig)
     _map: ReachabilityMap | None = field(default=None, repr=False)
 
