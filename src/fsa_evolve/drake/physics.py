@@ -343,6 +343,41 @@ def simulate_push(
     return PushResult("succeeded", f"pushed {moved * 100:.1f} cm", **common)
 
 
+def _carry_height(table: TableSpec, top: Item, bottom: Item | None) -> float:
+    """Tool height while carrying ``top``: its bottom 6 cm clear of ``bottom`` (or the table)."""
+    return table.height + (bottom.height if bottom is not None else 0.0) + top.height + 0.06
+
+
+def _release_height(table: TableSpec, top: Item, bottom: Item) -> float:
+    """Tool height at which to let go: the item 5 mm above where it will rest, on the bottom
+    item or 1 cm above a bag's floor (the fingertips hold it 2.5 cm below its top)."""
+    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
+    return rest + top.height - 0.025 + 0.005
+
+
+def _travel(corners: Sequence[Sequence[float]], i: int, speed: float) -> float:
+    """Seconds for the straight line into corner ``i`` at ``speed`` (at least 0.3 s)."""
+    return max(0.3, float(np.linalg.norm(np.subtract(corners[i], corners[i - 1]))) / speed)
+
+
+def _placed(top: Item, bottom: Item, final: dict[str, RigidTransform], *, carried: bool, not_carried: str,
+            sim_seconds: float, started: float) -> GraspPlaceResult:
+    """The outcome of a place from the items' final poses: carried there, then resting on (in) the other."""
+    p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
+    offset = float(np.hypot(*(p_top[:2] - p_bottom[:2])))
+    stacked = bottom.holds(final["bottom"], top, final["top"])
+    common = dict(lifted=carried, stacked=stacked, offset=offset, tilt=_tilt(final["top"]), sim_seconds=sim_seconds,
+                  top_xy=(float(p_top[0]), float(p_top[1])), bottom_xy=(float(p_bottom[0]), float(p_bottom[1])),
+                  top_z=float(p_top[2]), wall_seconds=time.perf_counter() - started)
+    if not carried:
+        return GraspPlaceResult("failed", not_carried, **common)
+    if not stacked:
+        where = "in the bag" if bottom.kind == "bag" else "resting on the other one"
+        return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
+    done = "in the bag" if bottom.kind == "bag" else "stacked"
+    return GraspPlaceResult("succeeded", f"{done}, {offset * 100:.1f} cm off centre", **common)
+
+
 def simulate_grasp_and_place(
     pick: tuple[float, float],
     place: tuple[float, float] | None,
@@ -367,13 +402,11 @@ def simulate_grasp_and_place(
     down = [0.0, 0.0, -1.0]
     grip_xy = aim_pick or pick
     grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top item's top
-    carry_z = table.height + (bottom.height if place is not None else 0.0) + top.height + 0.06
+    carry_z = _carry_height(table, top, bottom if place is not None else None)
     corners = [[*grip_xy, grip_z + 0.10], [*grip_xy, grip_z], [*grip_xy, carry_z]]
     if place is not None:
         drop_xy = aim_place or place
-        # Let go 5 mm above where it will rest: on the bottom item, or 1 cm above a bag's floor.
-        rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
-        release_z = rest + top.height - 0.025 + 0.005
+        release_z = _release_height(table, top, bottom)
         corners += [[*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
     path = cartesian_path(kin, corners, down)
     if path is None:
@@ -384,7 +417,7 @@ def simulate_grasp_and_place(
     schedule = [(0.0, path[0][0], open_)]
 
     def travel(i: int) -> float:
-        return max(0.3, float(np.linalg.norm(np.subtract(corners[i], corners[i - 1]))) / speed)
+        return _travel(corners, i, speed)
 
     def hold(opening: float, seconds: float) -> float:
         return _follow(schedule, [schedule[-1][1]], opening, seconds)
@@ -418,19 +451,9 @@ def simulate_grasp_and_place(
                                 "lifted" if lifted else f"the grasp did not lift the item (rose {rise * 100:.1f} cm)",
                                 lifted=lifted, tilt=_tilt(final["top"]), top_xy=(float(p_top[0]), float(p_top[1])),
                                 sim_seconds=end_time, wall_seconds=time.perf_counter() - started)
-    p_bottom = final["bottom"].translation()
-    offset = float(np.hypot(*(p_top[:2] - p_bottom[:2])))
-    stacked = bottom.holds(final["bottom"], top, final["top"])
-    common = dict(lifted=lifted, stacked=stacked, offset=offset, tilt=_tilt(final["top"]), sim_seconds=end_time,
-                  top_xy=(float(p_top[0]), float(p_top[1])), bottom_xy=(float(p_bottom[0]), float(p_bottom[1])),
-                  top_z=float(p_top[2]), wall_seconds=time.perf_counter() - started)
-    if not lifted:
-        return GraspPlaceResult("failed", f"the grasp did not lift the box (rose {rise * 100:.1f} cm)", **common)
-    if not stacked:
-        where = "in the bag" if bottom.kind == "bag" else "resting on the other one"
-        return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
-    done = "in the bag" if bottom.kind == "bag" else "stacked"
-    return GraspPlaceResult("succeeded", f"{done}, {offset * 100:.1f} cm off centre", **common)
+    return _placed(top, bottom, final, carried=lifted,
+                   not_carried=f"the grasp did not lift the box (rose {rise * 100:.1f} cm)",
+                   sim_seconds=end_time, started=started)
 
 
 def simulate_place(
@@ -453,10 +476,9 @@ def simulate_place(
     """
     started = time.perf_counter()
     kin = kinematics(table)
-    carry_z = table.height + bottom.height + top.height + 0.06
+    carry_z = _carry_height(table, top, bottom)
     drop_xy = aim_place or place
-    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
-    release_z = rest + top.height - 0.025 + 0.005
+    release_z = _release_height(table, top, bottom)
     corners = [[*held, carry_z], [*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
     path = cartesian_path(kin, corners, [0.0, 0.0, -1.0])
     if path is None:
@@ -464,15 +486,11 @@ def simulate_place(
                                 wall_seconds=time.perf_counter() - started)
     open_, closed = 0.04, 0.0
     schedule = [(0.0, path[0][0], closed)]
-
-    def travel(i: int) -> float:
-        return max(0.3, float(np.linalg.norm(np.subtract(corners[i], corners[i - 1]))) / speed)
-
     settled = _follow(schedule, [schedule[-1][1]], closed, 0.4)  # the grip settles
-    _follow(schedule, path[1], closed, travel(1))  # carry
-    _follow(schedule, path[2], closed, travel(2))  # lower
+    _follow(schedule, path[1], closed, _travel(corners, 1, speed))  # carry
+    _follow(schedule, path[2], closed, _travel(corners, 2, speed))  # lower
     _follow(schedule, [schedule[-1][1]], open_, 0.5)  # release
-    _follow(schedule, path[3], open_, travel(3))  # retreat
+    _follow(schedule, path[3], open_, _travel(corners, 3, speed))  # retreat
     end_time = schedule[-1][0] + 0.5
     items = {"top": top, "bottom": bottom}
     scene = Scene.build(table, items, schedule, kin.joints, time_step)
@@ -484,19 +502,8 @@ def simulate_place(
         _record(record, scene, schedule, poses, items, table, end_time,
                 f"place at ({place[0]:.2f}, {place[1]:.2f})", fingers=grip)
     held_ok = bool(at_start["top"].translation()[2] > carry_z - top.height / 2 - 0.02)
-    p_top, p_bottom = final["top"].translation(), final["bottom"].translation()
-    stacked = bottom.holds(final["bottom"], top, final["top"])
-    common = dict(lifted=held_ok, stacked=stacked, offset=float(np.hypot(*(p_top[:2] - p_bottom[:2]))),
-                  tilt=_tilt(final["top"]), sim_seconds=end_time, top_xy=(float(p_top[0]), float(p_top[1])),
-                  bottom_xy=(float(p_bottom[0]), float(p_bottom[1])), top_z=float(p_top[2]),
-                  wall_seconds=time.perf_counter() - started)
-    if not held_ok:
-        return GraspPlaceResult("failed", "the item slipped out of the hand", **common)
-    if not stacked:
-        where = "in the bag" if bottom.kind == "bag" else "resting on the other one"
-        return GraspPlaceResult("failed", f"the {top.kind} is not {where}", **common)
-    done = "in the bag" if bottom.kind == "bag" else "stacked"
-    return GraspPlaceResult("succeeded", f"{done}, {common['offset'] * 100:.1f} cm off centre", **common)
+    return _placed(top, bottom, final, carried=held_ok, not_carried="the item slipped out of the hand",
+                   sim_seconds=end_time, started=started)
 
 
 @dataclass(frozen=True)
