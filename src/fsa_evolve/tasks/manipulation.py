@@ -83,6 +83,7 @@ class Physics(Protocol):
     """What the skills ask of a world; ``SymbolicWorld`` and ``DrakeWorld`` answer it."""
 
     scenario: Scenario
+    held: str | None  # the object in the hand, if any
 
     def names(self) -> tuple[str, ...]: ...
     def move_base(self, dx: float, dy: float, rng: np.random.Generator) -> str: ...
@@ -432,7 +433,7 @@ def place(values: tuple[float, ...], world: Physics, bb: Blackboard, rng: np.ran
     if estimate is None:
         return "failed"
     outcome = world.place(_target(bb, world), estimate, rng)
-    if outcome == "succeeded" or getattr(world, "held", None) is None:
+    if world.held is None:  # placed, or dropped on the way
         bb.pop("holding", None)
     return outcome
 
