@@ -1,4 +1,5 @@
-"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, report, reachability.
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, report, reachability,
+and the swarm's swarm, swarm-offline and phenome (in ``fsa_evolve.swarm.cli``).
 
 Every bad argument or file, and every file that cannot be read or written, ends in one line
 on stderr and exit status 2; Ctrl-C ends an evolution with status 130 and its last
@@ -25,6 +26,7 @@ from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.evaluation import TrialBatch, spans, summarise
 from fsa_evolve.executors import collect, make_executor
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
+from fsa_evolve.swarm import cli as swarm_cli
 from fsa_evolve.tasks import Task, get_task, task_names
 
 EXIT_USAGE = 2
@@ -118,6 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive, default=1, help="IK processes; default 1")
     p.add_argument("--check", type=_whole_number(0, "negative"), default=300, metavar="N",
                    help="held-out points to compare with direct IK afterwards; default 300, 0 skips")
+    swarm_cli.add_parsers(sub, _positive, _seed)
     return parser
 
 
@@ -145,7 +148,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
                 "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
-                "report": cmd_report}[args.command](args)
+                "report": cmd_report, "swarm": swarm_cli.cmd_swarm, "swarm-offline": swarm_cli.cmd_swarm_offline,
+                "phenome": swarm_cli.cmd_phenome}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -1,0 +1,202 @@
+"""A Jasmine arena: differential-drive bodies, six IR proximity sensors, walls, pillars, pushing.
+
+Vectorised with numpy across robots. Units: metres, seconds, radians; the arena spans
+x in [0, width], y in [0, length]. A body is a disc of ``body_radius`` (a 3 x 3 cm Jasmine).
+Sensor k (1..6) looks along heading + 60 (k - 1) degrees and sees, within +-30 degrees, the
+nearest surface: its reading is 255 (1 - gap / ir_range)^2 (0 beyond ``ir_range``, 255
+touching) plus Gaussian noise, rounded and clipped to a byte. Overlaps are resolved by
+moving both bodies apart equally (a robot driving into a still one pushes it), walls and
+pillars do not move.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from fsa_evolve.swarm.automaton import Instruction
+
+_MOVE, _BACKWARD, _LEFT, _RIGHT = (int(i) for i in (Instruction.MOVE, Instruction.BACKWARD, Instruction.TURN_LEFT,
+                                                  Instruction.TURN_RIGHT))  # plain ints: enum lookups are slow
+
+SENSOR_ANGLES = np.deg2rad(60.0 * np.arange(6))
+_RAY_ANGLES = (SENSOR_ANGLES[:, None] + np.deg2rad(np.array([-25.0, 0.0, 25.0]))[None, :]).ravel()
+
+
+@dataclass(frozen=True)
+class ArenaConfig:
+    width: float = 0.70
+    length: float = 1.15
+    body_radius: float = 0.016
+    ir_range: float = 0.08  # a reading above 100 means a surface within about 3 cm
+    sensor_noise: float = 3.0  # standard deviation, in reading units
+    max_speed: float = 0.10  # m/s at P = 255
+    max_turn: float = 3.0  # rad/s at P = 255
+    motion_noise: float = 0.05  # relative speed noise per tick
+    tick: float = 0.2  # s: one control tick (the automaton and the 5 Hz fitness)
+    substeps: int = 2
+    contact_margin: float = 0.002  # a gap below this counts as touching
+    wall_slip: float = 0.3  # share of the along-wall motion a body pushing into a wall keeps (friction)
+    pillars: tuple[tuple[float, float, float], ...] = ()  # (x, y, radius) fixed obstacles
+
+    def scaled(self, robots: int, base_robots: int = 20) -> "ArenaConfig":
+        """The same density for more robots: both sides grow by sqrt(robots / base_robots)."""
+        f = math.sqrt(robots / base_robots)
+        return ArenaConfig(**{**self.__dict__, "width": self.width * f, "length": self.length * f})
+
+
+OBSTACLE_ARENA = ArenaConfig(pillars=((0.20, 0.30, 0.04), (0.50, 0.55, 0.05), (0.22, 0.85, 0.04),
+                                      (0.50, 0.95, 0.03)))
+
+
+class Arena:
+    """Poses of N robots and one step of physics and sensing; ``rng`` is the world's noise."""
+
+    def __init__(self, config: ArenaConfig, pose: np.ndarray, rng: np.random.Generator) -> None:
+        self.c = config
+        self.rng = rng
+        self.x = np.array(pose[:, 0], dtype=float)
+        self.y = np.array(pose[:, 1], dtype=float)
+        self.theta = np.array(pose[:, 2], dtype=float)
+        self.n = len(self.x)
+        p = np.array(config.pillars, dtype=float).reshape(-1, 3)
+        self.px, self.py, self.pr = p[:, 0], p[:, 1], p[:, 2]
+        self.contacts = np.zeros(self.n, dtype=int)  # bodies, walls and pillars touched after the last tick
+        self.robot_contacts = np.zeros(self.n, dtype=int)
+        self.dist = np.zeros((self.n, self.n))  # centre distances after the last tick
+        self._upper = np.triu(np.ones((self.n, self.n), dtype=bool), 1)
+        self._diag = np.eye(self.n, dtype=bool)
+
+    @property
+    def pose(self) -> np.ndarray:
+        return np.stack([self.x, self.y, self.theta], axis=1)
+
+    # --- motion ---
+
+    def step(self, instruction: np.ndarray, param: np.ndarray) -> np.ndarray:
+        """Perform each robot's instruction for one tick; returns the distance each moved."""
+        c = self.c
+        scale = param * (1.0 / 255.0)
+        v = ((instruction == _MOVE) * 1.0 - (instruction == _BACKWARD)) * scale
+        w = ((instruction == _LEFT) * 1.0 - (instruction == _RIGHT)) * scale
+        noise = self.rng.standard_normal((2, self.n))
+        h = c.tick / c.substeps
+        v = v * (c.max_speed * h) * (1.0 + c.motion_noise * noise[0])
+        w = w * (c.max_turn * h) * (1.0 + c.motion_noise * noise[1])
+        x0, y0 = self.x, self.y
+        x, y, theta = self.x, self.y, self.theta
+        for _ in range(c.substeps):
+            theta = (theta + w) % (2 * math.pi)
+            xs, ys = x, y
+            x = x + v * np.cos(theta)
+            y = y + v * np.sin(theta)
+            x, y = self._resolve(x, y, xs, ys)
+        self.x, self.y, self.theta = x, y, theta
+        self._touching()
+        return np.hypot(x - x0, y - y0)
+
+    def _resolve(self, x: np.ndarray, y: np.ndarray, xs: np.ndarray, ys: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """One pass of pushing overlapping bodies apart, then pillars and walls; a body pressed
+        on a wall keeps only ``wall_slip`` of its motion along it (from xs, ys)."""
+        r = self.c.body_radius
+        dx = x[None, :] - x[:, None]
+        dy = y[None, :] - y[:, None]
+        d = np.hypot(dx, dy)
+        i, j = np.nonzero((d < 2 * r) & self._upper)
+        if len(i):
+            dd = np.maximum(d[i, j], 1e-9)
+            push = (2 * r - dd) / (2 * dd)
+            px, py = dx[i, j] * push, dy[i, j] * push
+            x = x - np.bincount(i, px, self.n) + np.bincount(j, px, self.n)
+            y = y - np.bincount(i, py, self.n) + np.bincount(j, py, self.n)
+        if len(self.px):
+            qx = x[:, None] - self.px[None, :]
+            qy = y[:, None] - self.py[None, :]
+            q = np.maximum(np.hypot(qx, qy), 1e-9)
+            out = np.maximum(self.pr[None, :] + r - q, 0.0) / q
+            x = x + (qx * out).sum(axis=1)
+            y = y + (qy * out).sum(axis=1)
+        cx = np.minimum(np.maximum(x, r), self.c.width - r)
+        cy = np.minimum(np.maximum(y, r), self.c.length - r)
+        slip = self.c.wall_slip
+        cy = np.where(cx != x, ys + slip * (cy - ys), cy)
+        cx = np.where(cy != y, xs + slip * (cx - xs), cx)
+        return cx, cy
+
+    def _touching(self) -> None:
+        c = self.c
+        r, m = c.body_radius, c.contact_margin
+        self.dist = np.hypot(self.x[None, :] - self.x[:, None], self.y[None, :] - self.y[:, None])
+        self.dist[self._diag] = np.inf
+        self.robot_contacts = (self.dist < 2 * r + m).sum(axis=1)
+        walls = ((self.x < r + m) * 1 + (self.x > c.width - r - m) + (self.y < r + m)
+                 + (self.y > c.length - r - m))
+        self.contacts = self.robot_contacts + walls
+        if len(self.px):
+            q = np.hypot(self.x[:, None] - self.px[None, :], self.y[:, None] - self.py[None, :])
+            self.contacts = self.contacts + (q < self.pr[None, :] + r + m).sum(axis=1)
+
+    # --- sensing ---
+
+    def _reading(self, gap: np.ndarray) -> np.ndarray:
+        u = np.minimum(np.maximum(1.0 - gap * (1.0 / self.c.ir_range), 0.0), 1.0)
+        return 255.0 * u * u
+
+    def sense(self) -> np.ndarray:
+        """N x 6 sensor bytes (h1..h6) for the current poses."""
+        c = self.c
+        r = c.body_radius
+        # walls: three rays per sensor cone, nearest hit (a ray never starts on a wall: bodies keep r off it)
+        ang = self.theta[:, None] + _RAY_ANGLES[None, :]
+        cx, cy = np.cos(ang), np.sin(ang)
+        x, y = self.x[:, None], self.y[:, None]
+        with np.errstate(divide="ignore"):
+            tx = np.where(cx > 0, c.width - x, -x) / cx
+            ty = np.where(cy > 0, c.length - y, -y) / cy
+        wall_gap = np.minimum(tx, ty).reshape(self.n, 6, 3).min(axis=2) - r
+        value = self._reading(wall_gap)
+        # other robots and pillars: the nearest surface inside each sensor's sector
+        reach = c.ir_range + 2 * r
+        i, j = np.nonzero(self.dist < reach)
+        if len(i):
+            self._disc_readings(value, i, self.x[j] - self.x[i], self.y[j] - self.y[i],
+                                self.dist[i, j] - 2 * r)
+        if len(self.px):
+            qx = self.px[None, :] - self.x[:, None]
+            qy = self.py[None, :] - self.y[:, None]
+            gap = np.hypot(qx, qy) - self.pr[None, :] - r
+            i, k = np.nonzero(gap < c.ir_range)
+            if len(i):
+                self._disc_readings(value, i, qx[i, k], qy[i, k], gap[i, k])
+        value += c.sensor_noise * self.rng.standard_normal(value.shape)
+        return np.minimum(np.maximum(np.rint(value), 0), 255).astype(np.int64)
+
+    def _disc_readings(self, value: np.ndarray, i: np.ndarray, dx: np.ndarray, dy: np.ndarray,
+                       gap: np.ndarray) -> None:
+        bearing = np.arctan2(dy, dx) - self.theta[i]
+        sector = np.floor((bearing + math.pi / 6) / (math.pi / 3)).astype(int) % 6
+        np.maximum.at(value, (i, sector), self._reading(gap))
+
+
+def random_poses(config: ArenaConfig, n: int, rng: np.random.Generator, min_gap: float = 0.01,
+                 attempts: int = 10_000) -> np.ndarray:
+    """N non-overlapping poses with random headings, clear of walls and pillars."""
+    r = config.body_radius
+    poses: list[tuple[float, float, float]] = []
+    for _ in range(attempts):
+        if len(poses) == n:
+            break
+        x = r + (config.width - 2 * r) * rng.random()
+        y = r + (config.length - 2 * r) * rng.random()
+        theta = 2 * math.pi * rng.random()
+        if any(math.hypot(x - px, y - py) < 2 * r + min_gap for px, py, _ in poses):
+            continue
+        if any(math.hypot(x - px, y - py) < pr + r + min_gap for px, py, pr in config.pillars):
+            continue
+        poses.append((x, y, theta))
+    if len(poses) < n:
+        raise ValueError(f"cannot place {n} robots in a {config.width} x {config.length} m arena")
+    return np.array(poses)

@@ -1,0 +1,207 @@
+"""The swarm commands of ``fsa-evolve``: ``swarm`` (on-line, on-board evolution runs),
+``swarm-offline`` (the generational GA on the same simulator) and ``phenome``
+(decode, encode, run)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+from typing import Callable
+
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.errors import InputError
+from fsa_evolve.swarm.automaton import compile_automaton
+from fsa_evolve.swarm.onboard import REDUCTIONS, SwarmConfig
+from fsa_evolve.swarm.phenome import decode, encode, parse_hex, read_phenome
+
+SWARM_CONFIG = Path(__file__).resolve().parents[3] / "config" / "swarm"
+DEFAULT_START = SWARM_CONFIG / "collision_avoidance.yaml"
+
+
+def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Callable) -> None:
+    p = sub.add_parser("swarm", help="on-line, on-board evolution of Moore automata in a simulated Jasmine swarm")
+    p.add_argument("--robots", type=positive, default=20, help="robots; default 20 (the arena grows beyond 20)")
+    p.add_argument("--minutes", type=_minutes, default=25.0, help="length of each run; default 25")
+    p.add_argument("--runs", type=positive, default=6, help="independent runs; default 6")
+    p.add_argument("--seed", type=seed, default=1, help="seed of run 0..runs-1; default 1")
+    p.add_argument("--reduction", choices=REDUCTIONS, default="none",
+                   help="search-space reduction: none (the paper's runs) or plausibility (its proposal)")
+    p.add_argument("--halving", choices=("intent", "literal"), default="intent",
+                   help="fitness halving once each 30 s (intent) or as the C code does it (literal)")
+    p.add_argument("--start", metavar="PHENOME", help="automaton every robot starts with (.bin or .yaml); "
+                   "default config/swarm/collision_avoidance.yaml")
+    p.add_argument("--workers", type=positive, default=1, help="processes; default 1")
+    p.add_argument("--out", help="folder for swarm.json, series.npz and the PNG figures")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("swarm-offline", help="evolve a swarm automaton offline with a generational GA")
+    p.add_argument("--population", type=positive, default=20, help="automata per generation; default 20")
+    p.add_argument("--generations", type=positive, default=20, help="generations; default 20")
+    p.add_argument("--minutes", type=_minutes, default=3.0, help="simulated minutes per evaluation; default 3")
+    p.add_argument("--robots", type=positive, default=20, help="robots per evaluation; default 20")
+    p.add_argument("--seed", type=seed, default=1, help="the one seed of the run; default 1")
+    p.add_argument("--start", metavar="PHENOME", help="automaton the first generation is mutated from")
+    p.add_argument("--workers", type=positive, default=1, help="processes; default 1")
+    p.add_argument("--out", required=True, help="folder for best.bin, best.yaml, history.json, fitness.png")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("phenome", help="decode, encode or run a phenome string")
+    verbs = p.add_subparsers(dest="verb", required=True, metavar="VERB")
+    q = verbs.add_parser("decode", help="print a phenome (.bin) readably")
+    q.add_argument("file")
+    q.add_argument("--hex", action="store_true", help="FILE holds hexadecimal text, not raw bytes")
+    q = verbs.add_parser("encode", help="write the phenome of a YAML automaton")
+    q.add_argument("file", help="automaton (YAML, format fsa_evolve/moore)")
+    q.add_argument("-o", "--output", required=True, help="phenome file to write (raw bytes)")
+    q = verbs.add_parser("run", help="run a phenome on rows of sensor bytes")
+    q.add_argument("file", help="phenome (.bin, or .yaml)")
+    q.add_argument("--sensors", required=True, help="CSV: one row of n comma-separated bytes per tick")
+    q.add_argument("--hex", action="store_true", help="FILE holds hexadecimal text")
+
+
+def _minutes(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of minutes") from None
+    if not 0 < value <= 24 * 60:
+        raise argparse.ArgumentTypeError(f"{value} is not in (0, 1440] minutes")
+    return value
+
+
+def _read(path: str, hex_text: bool = False):
+    if hex_text:
+        with open(path, encoding="utf-8", errors="replace") as handle:
+            return decode(parse_hex(handle.read(), path), source=path)
+    return read_phenome(path)
+
+
+def _start(path: str | None) -> bytes:
+    return encode(read_phenome(str(path or DEFAULT_START)))
+
+
+# --- phenome ------------------------------------------------------------------------------------
+
+
+def cmd_phenome(args: argparse.Namespace) -> int:
+    if args.verb == "decode":
+        a = _read(args.file, args.hex)
+        data = encode(a)
+        print(f"{args.file}: {len(data)} bytes, {len(a.states)} states, sensors h1..h{a.n_sensors}")
+        print(a.describe())
+        return 0
+    if args.verb == "encode":
+        a = read_phenome(args.file)
+        data = encode(a)
+        write_atomic(args.output, data)
+        print(f"wrote {args.output}: {len(data)} bytes, {len(a.states)} states")
+        return 0
+    a = _read(args.file, args.hex)
+    rows = _sensor_rows(args.sensors, a.n_sensors)
+    c = compile_automaton(a)
+    q = 0
+    lines = []
+    for h in rows:
+        s = a.states[q]
+        lines.append(f"{s.id} {s.instruction} {s.param}")
+        q = c.step[q](h)
+    print("\n".join(lines))
+    return 0
+
+
+def _sensor_rows(path: str, n: int) -> list[list[int]]:
+    rows = []
+    with open(path, newline="", encoding="utf-8", errors="replace") as handle:
+        for line_no, row in enumerate(csv.reader(handle), 1):
+            if not row or all(not cell.strip() for cell in row):
+                continue
+            if row[0].lstrip().startswith("#"):
+                continue
+            if len(row) != n:
+                raise InputError(path, f"{len(row)} values; each row needs {n} sensor bytes (h1..h{n})",
+                                 f"line {line_no}")
+            values = []
+            for k, cell in enumerate(row, 1):
+                try:
+                    v = int(cell.strip())
+                except ValueError:
+                    raise InputError(path, f"h{k} = {cell.strip()!r} is not a whole number 0..255",
+                                     f"line {line_no}") from None
+                if not 0 <= v <= 255:
+                    raise InputError(path, f"h{k} = {v} is not a byte 0..255", f"line {line_no}")
+                values.append(v)
+            rows.append(values)
+    return rows
+
+
+# --- swarm --------------------------------------------------------------------------------------
+
+
+def _swarm_config(args: argparse.Namespace) -> SwarmConfig:
+    base = SwarmConfig()
+    arena = base.arena.scaled(args.robots) if args.robots > base.robots else base.arena
+    return SwarmConfig(robots=args.robots, minutes=args.minutes, arena=arena,
+                       reduction=getattr(args, "reduction", "none"), halving=getattr(args, "halving", "intent"))
+
+
+def cmd_swarm(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from fsa_evolve.executors import make_executor
+    from fsa_evolve.swarm.experiment import run_experiment, write_experiment
+
+    start = _start(args.start)
+    config = _swarm_config(args)
+    out = Path(args.out) if args.out else None
+    with make_executor(args.workers) as executor, \
+            tqdm(desc="swarm", unit="run", total=args.runs, file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+        exp = run_experiment(start, config, seed=args.seed, runs=args.runs, executor=executor,
+                             progress=lambda done, total: bar.update(done - bar.n), batch=max(2, 2 * args.workers))
+    summary = exp.summary()
+    if out is not None:
+        write_experiment(exp, out, start)
+    if args.json:
+        print(json.dumps(summary))
+        return 0
+    print(f"{summary['runs']} run(s) x {config.minutes:g} min x {config.robots} robots, reduction "
+          f"{config.reduction}, seed {args.seed} ({summary['seconds_per_run']:.2f} s per run):")
+    for key, label in (("clustered", "clustered at the end"),
+                       ("unclustered_positive_fitness", "unclustered with positive fitness"),
+                       ("collision_avoidance", "unclustered showing collision avoidance"),
+                       ("positive_fitness_all", "all robots with positive fitness")):
+        low, high = summary[f"{key}_ci95"]
+        print(f"  {label:<42} {summary[key]:6.1%}  (95 % CI {low:.1%} to {high:.1%})")
+    print(f"  mean fitness: all {summary['mean_fitness']:.0f}, unclustered {summary['mean_fitness_unclustered']:.0f}; "
+          f"distinct automata per run {summary['distinct_phenomes']:.1f}, peak RAM {summary['peak_ram']:.0f} B")
+    if out is not None:
+        print(f"  files: {out}/swarm.json, series.npz, fitness.png, arena-*.png, final/")
+    return 0
+
+
+def cmd_swarm_offline(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from fsa_evolve.executors import make_executor
+    from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline, write_offline
+
+    start = _start(args.start)
+    swarm = _swarm_config(args)
+    config = OfflineConfig(population=args.population, generations=args.generations)
+    with make_executor(args.workers) as executor, \
+            tqdm(desc="swarm-offline", unit="gen", total=args.generations, file=sys.stderr,
+                 disable=not sys.stderr.isatty()) as bar:
+        result = evolve_offline(start, config, swarm, seed=args.seed, executor=executor,
+                                progress=lambda g: bar.update(g - bar.n))
+    files = write_offline(result, Path(args.out))
+    if args.json:
+        print(json.dumps({k: v for k, v in result.summary().items()}))
+        return 0
+    s = result.summary()
+    print(f"offline GA: {args.generations} generations x {args.population} automata, {swarm.minutes:g} simulated "
+          f"min each: best fitness {s['best_fitness']:.1f} (start {s['start_fitness']:.1f}), "
+          f"{s['best_bytes']} bytes; {s['seconds']:.0f} s")
+    print(f"  files: {files['best']}, {files['yaml']}, {files['fitness']}")
+    return 0

@@ -1,0 +1,366 @@
+"""On-line, on-board evolution in a simulated Jasmine swarm: every robot runs its own phenome,
+measures its own fitness, mutates itself every 15 s and, on meeting another robot, the less
+fit becomes a clone of the fitter over a 500 byte/s IR link. No central instance.
+
+Each robot keeps only what a Jasmine could (``RAM_FIXED`` plus a receive or mutation buffer);
+the run fails if any robot ever needs more than ``ram_limit`` bytes. Choices the paper leaves
+open, made here: a mutation (or a clone) restarts the automaton in q0; a clone takes the
+fitness it was chosen for; robots defer a mutation while a link is open (RAM holds one
+buffer); a pair that has met must drift out of range before it links again; a robot with more
+than ``crowd_limit`` others in IR range cannot open a link (the paper's communication trouble
+in clusters).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from functools import lru_cache
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from fsa_evolve.errors import FsaEvolveError
+from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
+from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, compiled_phenome
+from fsa_evolve.swarm.mutation import MutationConfig, mutate
+from fsa_evolve.swarm.phenome import decode_cached, encode
+
+SWARM_STREAM = 7  # (seed, 7, run): one on-line evolution run
+CA_STREAM = 8  # (seed, 8, start): the collision-avoidance test's starts
+RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitness timer": 2,
+             "link partner": 1, "link role": 1, "bytes received": 2, "partner fitness": 2, "random state": 4}
+VIRTUAL_CHECK_RAM = 4  # state offset and tick counter of the plausibility check
+REDUCTIONS = ("none", "plausibility")
+MOVE = int(Instruction.MOVE)
+
+
+class SwarmError(FsaEvolveError):
+    """A swarm run broke a hardware limit (RAM)."""
+
+
+@dataclass(frozen=True)
+class SwarmConfig:
+    robots: int = 20
+    minutes: float = 25.0
+    arena: ArenaConfig = ArenaConfig()
+    mutation_period: float = 15.0
+    halving_period: float = 30.0
+    halving: str = "intent"  # "intent": once each 30 s; "literal": every call while time_in_s % 30 == 0
+    comm_range: tuple[float, float] = (0.02, 0.10)  # centre distance of an IR link, m
+    link_rate: float = 500.0  # bytes/s
+    link_header: int = 3  # the length before the phenome and the fitness after it
+    crowd_limit: int = 3
+    reduction: str = "none"
+    plausibility_tries: int = 10
+    ram_limit: int = 700
+    mutation: MutationConfig = field(default_factory=MutationConfig)
+    sample_period: float = 1.0
+    cluster_window: float = 30.0
+    cluster_motion: float = 0.01
+    cluster_contacts: int = 2
+
+    @property
+    def ticks(self) -> int:
+        return int(round(self.minutes * 60.0 / self.arena.tick))
+
+
+# --- fitness ------------------------------------------------------------------------------------
+
+
+def calc_fitness_coll_avoid(fitness: np.ndarray, last_instruction: np.ndarray, sensors: np.ndarray,
+                            t_before: float, t_after: float, config: SwarmConfig) -> np.ndarray:
+    """CalcFitness_CollAvoid for every robot: +2, -1 unless the last action was MOVE, -1 if any
+    sensor reads above 100; then the halving (C's integer division, towards zero)."""
+    f = fitness + 2 - (last_instruction != MOVE) - (sensors.max(axis=1) > 100)
+    period = config.halving_period
+    if config.halving == "literal":
+        halve = int(t_after) % int(period) == 0
+    else:
+        halve = math.floor(t_after / period + 1e-9) > math.floor(t_before / period + 1e-9)
+    if halve:
+        f = np.where(f >= 0, f // 2, -((-f) // 2))
+    return f
+
+
+# --- plausibility (the paper's proposed search-space reduction) ----------------------------------
+
+
+def move_reachable(a: MooreAutomaton) -> bool:
+    """Some MOVE state can be reached from q0 along transitions that are not plainly false."""
+    seen, todo = {a.states[0].id}, [a.states[0].id]
+    while todo:
+        s = a.state(todo.pop())
+        if s.instruction == Instruction.MOVE:
+            return True
+        for t in s.transitions:
+            if t.condition != FALSE and t.target not in seen:
+                seen.add(t.target)
+                todo.append(t.target)
+    return False
+
+
+VIRTUAL_TICKS = 10
+
+
+def virtual_check(data: bytes) -> bool:
+    """A robot can run this on board: its automaton, fed 10 ticks of free space, moves in at
+    least half of them; fed 10 ticks of an obstacle touching its front, it moves forward in at
+    most half of them."""
+    c = compiled_phenome(data)
+
+    def moves(h: list[int]) -> int:
+        q, n = 0, 0
+        for _ in range(VIRTUAL_TICKS):
+            n += c.instructions[q] == Instruction.MOVE
+            q = c.step[q](h)
+        return n
+
+    return moves([0] * 6) >= VIRTUAL_TICKS // 2 and moves([200, 0, 0, 0, 0, 0]) <= VIRTUAL_TICKS // 2
+
+
+def plausible(a: MooreAutomaton) -> bool:
+    return move_reachable(a) and virtual_check(encode(a))
+
+
+# --- the run ------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Link:
+    sender: int
+    receiver: int
+    payload: bytes
+    total: int
+    sent: float = 0.0
+
+
+@dataclass
+class SwarmRun:
+    """What a run leaves: samples every ``sample_period`` (arrays of shape (samples, robots))
+    and end-of-run facts."""
+
+    config: SwarmConfig
+    seed: int
+    run: int
+    times: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    theta: np.ndarray
+    fitness: np.ndarray
+    size: np.ndarray
+    instruction: np.ndarray
+    clustered: np.ndarray
+    phenomes: list[bytes]
+    counts: dict[str, int]
+    peak_ram: np.ndarray
+    snapshots: dict[float, np.ndarray]  # minute -> poses (robots x 3)
+
+    def end_facts(self, ca_starts: int = 3) -> dict[str, Any]:
+        clustered = self.clustered[-1]
+        fitness = self.fitness[-1]
+        free = ~clustered
+        ca = np.array([collision_avoidance(p, seed=self.seed, starts=ca_starts)["passed"] for p in self.phenomes])
+        n_free = int(free.sum())
+        return {
+            "seed": self.seed, "run": self.run, "robots": len(clustered),
+            "clustered": float(clustered.mean()),
+            "unclustered": n_free,
+            "unclustered_positive_fitness": float((fitness[free] > 0).mean()) if n_free else 0.0,
+            "collision_avoidance": float(ca[free].mean()) if n_free else 0.0,
+            "collision_avoidance_all": float(ca.mean()),
+            "positive_fitness_all": float((fitness > 0).mean()),
+            "mean_fitness": float(fitness.mean()),
+            "mean_fitness_unclustered": float(fitness[free].mean()) if n_free else 0.0,
+            "distinct_phenomes": len(set(self.phenomes)),
+            "mean_phenome_bytes": float(np.mean([len(p) for p in self.phenomes])),
+            "peak_ram": int(self.peak_ram.max()),
+            **self.counts,
+        }
+
+
+def _ram(transient: int) -> int:
+    return sum(RAM_FIXED.values()) + transient
+
+
+def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0,
+              progress: Callable[[int, int], None] | None = None,
+              snapshot_minutes: tuple[float, ...] = (), evolve: bool = True,
+              key: tuple[int, ...] | None = None, poses: np.ndarray | None = None) -> SwarmRun:
+    """One on-line, on-board evolution run from every robot holding ``start`` (or robot i
+    holding ``start[i]``), at random poses unless ``poses`` (robots x 3) are given; with
+    ``evolve=False`` the robots only run their automata (no mutation, no links). Randomness:
+    the SeedSequence ``(seed, key)``, key ``(SWARM_STREAM, run)`` unless given."""
+    if config.reduction not in REDUCTIONS:
+        raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
+    root = np.random.SeedSequence(seed, spawn_key=key if key is not None else (SWARM_STREAM, run))
+    world_seq, robots_seq = root.spawn(2)
+    world_rng = np.random.default_rng(world_seq)
+    robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
+    n, tick = config.robots, config.arena.tick
+    arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses, world_rng)
+    phenome = [start] * n if isinstance(start, bytes) else list(start)
+    if len(phenome) != n:
+        raise ValueError(f"{len(phenome)} start phenomes for {n} robots")
+    compiled = [compiled_phenome(p) for p in phenome]
+    q = [0] * n
+    fitness = np.zeros(n, dtype=np.int64)
+    next_mutation = config.mutation_period * np.array([r.random() for r in robot_rng]) + 1e-9
+    link_of: list[_Link | None] = [None] * n
+    links: list[_Link] = []
+    met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
+    upper = np.triu(np.ones((n, n), dtype=bool), 1)
+    peak_ram = np.full(n, _ram(0))
+    counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
+              "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
+    cmin, cmax = config.comm_range
+    every = max(1, int(round(config.sample_period / tick)))
+    window = int(round(config.cluster_window / config.sample_period))
+    samples = config.ticks // every + 1
+    rec = {k: np.zeros((samples, n)) for k in ("x", "y", "theta")}
+    rec_fit = np.zeros((samples, n), dtype=np.int64)
+    rec_size = np.zeros((samples, n), dtype=np.int64)
+    rec_instr = np.zeros((samples, n), dtype=np.int64)
+    rec_clu = np.zeros((samples, n), dtype=bool)
+    snapshots: dict[float, np.ndarray] = {}
+    snap_ticks = {int(round(m * 60 / tick)): m for m in snapshot_minutes}
+
+    def record(s: int, instr: np.ndarray) -> None:
+        rec["x"][s], rec["y"][s], rec["theta"][s] = arena.x, arena.y, arena.theta
+        rec_fit[s] = fitness
+        rec_size[s] = [len(p) for p in phenome]
+        rec_instr[s] = instr
+        if s >= window:
+            still = np.hypot(arena.x - rec["x"][s - window], arena.y - rec["y"][s - window]) < config.cluster_motion
+            rec_clu[s] = still & (arena.contacts >= config.cluster_contacts)
+
+    def install(i: int, data: bytes) -> None:
+        phenome[i] = data
+        compiled[i] = compiled_phenome(data)
+        q[i] = 0
+
+    def mutate_robot(i: int) -> None:
+        a = decode_cached(phenome[i])
+        tries = config.plausibility_tries if config.reduction == "plausibility" else 1
+        for _ in range(tries):
+            mutant, _, applied = mutate(a, rng=robot_rng[i], config=config.mutation)
+            if not applied:
+                counts["mutations_not_applied"] += 1
+                continue
+            data = encode(mutant)
+            peak_ram[i] = max(peak_ram[i], _ram(len(data) + (VIRTUAL_CHECK_RAM if tries > 1 else 0)))
+            if config.reduction == "plausibility" and not plausible(mutant):
+                counts["mutations_rejected"] += 1
+                continue
+            install(i, data)
+            counts["mutations"] += 1
+            return
+
+    instr = np.array([compiled[i].instructions[0] for i in range(n)])
+    param = np.array([compiled[i].params[0] for i in range(n)])
+    arena._touching()
+    record(0, instr)
+    if 0 in snap_ticks:
+        snapshots[snap_ticks[0]] = arena.pose
+    known = set(int(i) for i in Instruction)
+    for k in range(1, config.ticks + 1):
+        t_before, t = (k - 1) * tick, k * tick
+        arena.step(instr, param)
+        sensors = arena.sense()
+        fitness = calc_fitness_coll_avoid(fitness, instr, sensors, t_before, t, config)
+        h = sensors.tolist()
+        q = [c.step[s](hi) for c, s, hi in zip(compiled, q, h)]
+        if evolve:
+            # communication: running links, then new meetings
+            d = arena.dist
+            for link in list(links):
+                i, j = link.sender, link.receiver
+                if d[i, j] > cmax:
+                    counts["links_broken"] += 1
+                    link_of[i] = link_of[j] = None
+                    links.remove(link)
+                    continue
+                link.sent += config.link_rate * tick
+                if link.sent >= link.total:
+                    install(j, link.payload)
+                    fitness[j] = fitness[i]  # the fitness travels last, so it is the sender's current one
+                    counts["clones"] += 1
+                    link_of[i] = link_of[j] = None
+                    links.remove(link)
+            for i, j in list(met.items()):
+                if d[i, j] > cmax:
+                    del met[i]
+            near = d <= cmax
+            pairs = np.argwhere(near & (d >= cmin) & upper)
+            if len(pairs):
+                crowd = near.sum(axis=1)
+                for i, j in pairs.tolist():
+                    if link_of[i] or link_of[j] or met.get(i) == j or crowd[i] > config.crowd_limit \
+                            or crowd[j] > config.crowd_limit:
+                        continue
+                    met[i], met[j] = j, i
+                    counts["links"] += 1
+                    if fitness[i] == fitness[j] or phenome[i] == phenome[j]:
+                        counts["links_without_transfer"] += 1
+                        continue
+                    s, r = (i, j) if fitness[i] > fitness[j] else (j, i)
+                    link = _Link(s, r, phenome[s], len(phenome[s]) + config.link_header)
+                    link_of[s] = link_of[r] = link
+                    links.append(link)
+                    peak_ram[r] = max(peak_ram[r], _ram(len(link.payload)))
+            # on-board mutation, deferred while a link is open
+            for i in np.flatnonzero(next_mutation <= t).tolist():
+                if link_of[i] is not None:
+                    continue
+                next_mutation[i] += config.mutation_period
+                mutate_robot(i)
+            if peak_ram.max() > config.ram_limit:
+                i = int(peak_ram.argmax())
+                raise SwarmError(f"robot {i} needed {int(peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
+                                 f"a Jasmine has {config.ram_limit} for evolution")
+        instr = np.array([c.instructions[s] for c, s in zip(compiled, q)])
+        param = np.array([c.params[s] for c, s in zip(compiled, q)])
+        if k % every == 0:
+            record(k // every, instr)
+            counts["instructions_as_idle"] += int(sum(v not in known for v in instr.tolist()))
+        if k in snap_ticks:
+            snapshots[snap_ticks[k]] = arena.pose
+        if progress is not None and k % 750 == 0:
+            progress(k, config.ticks)
+    return SwarmRun(config, seed, run, np.arange(samples) * every * tick, rec["x"], rec["y"], rec["theta"],
+                    rec_fit, rec_size, rec_instr, rec_clu, list(phenome), counts, peak_ram, snapshots)
+
+
+# --- the collision-avoidance test ------------------------------------------------------------------
+
+CA_SECONDS = 60.0
+CA_MOVING = 0.5  # moves (at least 2 cm/s) in at least half of the ticks ...
+CA_TOUCHING = 0.05  # ... and touches a wall, a pillar or a body in at most 5 % of them
+CA_SPEED = 0.02
+
+
+@lru_cache(maxsize=8192)
+def collision_avoidance(data: bytes, seed: int = 0, starts: int = 3,
+                        arena: ArenaConfig = OBSTACLE_ARENA) -> dict[str, Any]:
+    """One robot's automaton alone for 60 s in an arena with pillars, from ``starts`` poses:
+    the fractions of ticks it moved and touched something, and whether it passes."""
+    c = compiled_phenome(data)
+    ticks = int(round(CA_SECONDS / arena.tick))
+    moving = touching = 0
+    for start in range(starts):
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(CA_STREAM, start)))
+        world = Arena(arena, random_poses(arena, 1, rng), rng)
+        q = 0
+        for _ in range(ticks):
+            moved = world.step(np.array([c.instructions[q]]), np.array([c.params[q]]))
+            moving += moved[0] >= CA_SPEED * arena.tick
+            touching += world.contacts[0] > 0
+            q = c.step[q](world.sense()[0].tolist())
+    total = ticks * starts
+    result = {"moving": moving / total, "touching": touching / total}
+    result["passed"] = result["moving"] >= CA_MOVING and result["touching"] <= CA_TOUCHING
+    return result
+
+
+def with_overrides(config: SwarmConfig, **changes: Any) -> SwarmConfig:
+    return replace(config, **{k: v for k, v in changes.items() if v is not None})

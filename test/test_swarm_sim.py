@@ -1,0 +1,158 @@
+"""The simulated Jasmine swarm: fitness, links and cloning, RAM, clustering, the
+collision-avoidance test, plausibility checks, reproducibility, offline evolution."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fsa_evolve.executors import ProcessPoolExecutor, SerialExecutor
+from fsa_evolve.swarm.arena import ArenaConfig
+from fsa_evolve.swarm.automaton import FALSE, TRUE, Compare, Instruction, MooreAutomaton, Op, Sensor, State, \
+    Transition
+from fsa_evolve.swarm.cli import DEFAULT_START
+from fsa_evolve.swarm.experiment import run_experiment, summarise
+from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline
+from fsa_evolve.swarm.onboard import SwarmConfig, SwarmError, calc_fitness_coll_avoid, collision_avoidance, \
+    move_reachable, plausible, run_swarm, virtual_check
+from fsa_evolve.swarm.phenome import encode, read_phenome
+
+START = encode(read_phenome(str(DEFAULT_START)))
+QUIET = dataclasses.replace(ArenaConfig(), sensor_noise=0.0, motion_noise=0.0)
+
+
+def _only(instruction: int, param: int = 200, filler: int = 0) -> bytes:
+    """A one-state automaton; ``filler`` false self-transitions make its phenome longer."""
+    return encode(MooreAutomaton((State(1, instruction, param, tuple(Transition(FALSE, 1) for _ in range(filler))),)))
+
+
+IDLE, MOVE = _only(Instruction.IDLE), _only(Instruction.MOVE)
+
+
+def test_fitness_rewards_moving_and_punishes_proximity():
+    config = SwarmConfig()
+    f = np.zeros(3, dtype=np.int64)
+    sensors = np.array([[0] * 6, [0] * 6, [0, 0, 0, 101, 0, 0]])
+    out = calc_fitness_coll_avoid(f, np.array([2, 1, 2]), sensors, 0.0, 0.2, config)
+    assert out.tolist() == [2, 1, 1]
+
+
+def test_fitness_halves_once_each_30_s_or_five_times_as_the_c_code_does():
+    def after_30s(halving: str) -> int:
+        config = SwarmConfig(halving=halving)
+        f = np.array([0])
+        for k in range(1, 151 + 4):
+            f = calc_fitness_coll_avoid(f, np.array([2]), np.zeros((1, 6)), (k - 1) * 0.2, k * 0.2, config)
+        return int(f[0])
+
+    # intent: 150 calls of +2 to 300 at t = 30 s, halved once to 150, then 4 more calls
+    assert after_30s("intent") == 150 + 8
+    # literal: halved on every call while int(t) % 30 == 0: at t = 0.2..0.8 (2 -> 1, then 1 each
+    # time), 145 calls to 291 by 29.8 s, then 293 -> 146, 148 -> 74, 76 -> 38, 40 -> 20, 22 -> 11
+    assert after_30s("literal") == 11
+
+
+def test_a_meeting_turns_the_less_fit_robot_into_a_clone_of_the_fitter():
+    config = SwarmConfig(robots=2, minutes=0.2, arena=QUIET, mutation_period=1e9)
+    poses = np.array([[0.30, 0.50, 0.0], [0.30, 0.56, 0.0]])
+    still_move = _only(Instruction.MOVE, param=1)  # MOVE scores +2 a tick, IDLE +1; P=1 barely moves
+    run = run_swarm([IDLE, still_move], config, seed=1, poses=poses)
+    assert run.phenomes == [still_move, still_move]
+    assert run.counts["clones"] == 1
+
+
+def test_a_link_broken_mid_transfer_installs_nothing():
+    config = SwarmConfig(robots=2, minutes=0.2, arena=QUIET, mutation_period=1e9)
+    poses = np.array([[0.30, 0.50, np.pi / 2], [0.30, 0.58, np.pi / 2]])
+    runner = _only(Instruction.MOVE, param=255, filler=200)  # 404 bytes: 0.8 s at 500 B/s
+    run = run_swarm([IDLE, runner], config, seed=1, poses=poses)
+    assert run.counts["links_broken"] == 1 and run.counts["clones"] == 0
+    assert run.phenomes[0] == IDLE
+
+
+def test_a_robot_that_would_need_more_ram_than_a_jasmine_fails_the_run():
+    config = SwarmConfig(robots=2, minutes=0.2, arena=QUIET, mutation_period=1e9, ram_limit=300)
+    poses = np.array([[0.30, 0.50, 0.0], [0.30, 0.56, 0.0]])
+    big = _only(Instruction.MOVE, param=1, filler=200)
+    with pytest.raises(SwarmError, match="bytes of RAM"):
+        run_swarm([IDLE, big], config, seed=1, poses=poses)
+    ok = run_swarm([IDLE, big], dataclasses.replace(config, ram_limit=700), seed=1, poses=poses)
+    assert ok.peak_ram.max() <= 700 and ok.counts["clones"] == 1
+
+
+def test_a_robot_pressed_into_a_corner_counts_as_clustered():
+    config = SwarmConfig(robots=2, minutes=1.5, arena=QUIET, mutation_period=1e9)
+    poses = np.array([[0.60, 1.05, np.pi / 4], [0.20, 0.40, 0.0]])
+    run = run_swarm([MOVE, START], config, seed=1, poses=poses, evolve=False)
+    assert run.clustered[-1].tolist() == [True, False]
+    assert not run.clustered[:30].any()  # nobody is clustered before 30 s of stillness
+
+
+def test_the_collision_avoidance_test_tells_avoiders_from_rammers_and_sitters():
+    assert collision_avoidance(START)["passed"]
+    rammer = collision_avoidance(MOVE)
+    assert not rammer["passed"] and rammer["touching"] > 0.05
+    sitter = collision_avoidance(IDLE)
+    assert not sitter["passed"] and sitter["moving"] == 0
+
+
+def test_plausibility_checks_need_a_reachable_move_that_reacts_to_an_obstacle():
+    hand = read_phenome(str(DEFAULT_START))
+    assert plausible(hand)
+    unreached_move = MooreAutomaton((State(1, 1, 9, (Transition(FALSE, 2),)), State(2, 2, 9)))
+    assert not move_reachable(unreached_move)
+    assert not virtual_check(MOVE)  # keeps driving into the obstacle
+    reacts = MooreAutomaton((State(1, 2, 9, (Transition(Compare(Op.GT, Sensor(1), 100), 2),)),
+                             State(2, 4, 9, (Transition(TRUE, 2),))))
+    assert plausible(reacts)
+
+
+def test_plausibility_reduction_never_installs_an_implausible_mutant():
+    config = SwarmConfig(robots=6, minutes=3, mutation_period=2.0, reduction="plausibility")
+    run = run_swarm(START, config, seed=3)
+    from fsa_evolve.swarm.phenome import decode
+
+    assert run.counts["mutations"] > 100 and run.counts["mutations_rejected"] > 0
+    assert all(plausible(decode(p)) for p in run.phenomes)
+
+
+def test_a_run_is_decided_by_its_seed():
+    config = SwarmConfig(minutes=2, mutation_period=5.0)
+    a, b = run_swarm(START, config, seed=5), run_swarm(START, config, seed=5)
+    assert np.array_equal(a.x, b.x) and a.phenomes == b.phenomes and a.counts == b.counts
+    c = run_swarm(START, config, seed=6)
+    assert not np.array_equal(a.x, c.x)
+
+
+@pytest.mark.slow
+def test_an_experiment_gives_the_same_numbers_serial_or_parallel():
+    config = SwarmConfig(minutes=1.5, mutation_period=5.0)
+    serial = run_experiment(START, config, seed=2, runs=3, executor=SerialExecutor())
+    with ProcessPoolExecutor(2) as pool:
+        parallel = run_experiment(START, config, seed=2, runs=3, executor=pool)
+    strip = [{k: v for k, v in f.items() if k != "seconds"} for f in serial.facts]
+    assert strip == [{k: v for k, v in f.items() if k != "seconds"} for f in parallel.facts]
+    assert np.array_equal(serial.mean_fitness, parallel.mean_fitness)
+    summary = summarise(serial.facts, seed=2)
+    low, high = summary["mean_fitness_ci95"]
+    assert low <= summary["mean_fitness"] <= high and summary["runs"] == 3
+
+
+def test_every_robot_keeps_within_a_jasmines_ram_in_a_full_swarm():
+    run = run_swarm(START, SwarmConfig(minutes=3, mutation_period=3.0), seed=4)
+    assert run.counts["clones"] > 0 and run.counts["mutations"] > 0
+    assert 0 < run.peak_ram.max() <= 700
+    assert run.size.max() <= 512
+
+
+@pytest.mark.slow
+def test_offline_evolution_is_reproducible_and_keeps_its_best():
+    swarm = SwarmConfig(robots=8, minutes=1.0)
+    config = OfflineConfig(population=6, generations=3)
+    a = evolve_offline(START, config, swarm, seed=1, executor=SerialExecutor())
+    with ProcessPoolExecutor(2) as pool:
+        b = evolve_offline(START, config, swarm, seed=1, executor=pool)
+    assert a.best == b.best and a.history == b.history
+    assert len(a.history) == 3 and a.best_fitness == a.history[-1]["best"]
