@@ -5,7 +5,7 @@ generations: 300
 elitism: 2
 selection: tournament      # or roulette
 tournament_size: 3
-trials: 10                 # scenarios per evaluation; fresh ones every generation
+trials: 20                 # scenarios per evaluation; fresh ones every generation
 budget: 40                 # steps per episode before 'timeout'
 initial_states: 12
 max_states: 40
@@ -18,4 +18,4 @@ p_new_start: 0.05
 sigma: 0.05
 size_penalty: 0.002        # fitness added per state
 target_fitness: 0.03       # must also hold on 100 fresh scenarios before the run stops
-stall_generations: 100
+stall_generations: 150

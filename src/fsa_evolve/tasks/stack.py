@@ -67,8 +67,10 @@ def _gap(world: SymbolicWorld, name: str) -> float:
     return min(math.hypot(bx - GRASP_SPOT[0], by - GRASP_SPOT[1]) / 1.5, 1.0)
 
 
-DEFAULTS = {"population": 100, "trials": 10, "budget": 40, "target_fitness": 0.03,
-            "stall_generations": 100, "generations": 300}
+# 20 scenarios per evaluation: with 10, an FSA that fails one stack in ten often scored a clean
+# 0 and the GA latched on to such luck (10 seeds: 82-96 % on 200 scenarios); 20 halves that noise.
+DEFAULTS = {"population": 100, "trials": 20, "budget": 40, "target_fitness": 0.03,
+            "stall_generations": 150, "generations": 300}
 
 
 def make_task(reuse: bool = True) -> Task:
