@@ -1,0 +1,65 @@
+"""Benchmark of the swarm simulator: wall time of one 25-minute on-line evolution run, and how it
+grows with 50, 100 and 200 robots in a proportionally larger arena (same density).
+
+    python bench/bench_swarm.py [--repeats 3] [--robots 20 50 100 200] [--minutes 25]
+
+One core, no worker processes. Writes bench/results/swarm.json and prints a table. Timings are
+wall-clock on this machine; reported, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from bench_engine import machine
+
+from fsa_evolve.swarm.cli import DEFAULT_START
+from fsa_evolve.swarm.onboard import SwarmConfig, run_swarm
+from fsa_evolve.swarm.phenome import encode, read_phenome
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def bench(robots: int, minutes: float, repeats: int, reduction: str) -> dict:
+    base = SwarmConfig()
+    config = SwarmConfig(robots=robots, minutes=minutes, reduction=reduction,
+                         arena=base.arena.scaled(robots) if robots > base.robots else base.arena)
+    start = encode(read_phenome(str(DEFAULT_START)))
+    times = []
+    for r in range(repeats):
+        t0 = time.perf_counter()
+        run = run_swarm(start, config, seed=1, run=r)
+        times.append(time.perf_counter() - t0)
+    times.sort()
+    wall = times[len(times) // 2]
+    simulated = minutes * 60
+    return {"robots": robots, "minutes": minutes, "reduction": reduction, "arena_m": [config.arena.width,
+            config.arena.length], "wall_s_median": wall, "wall_s_all": times, "times_real_time": simulated / wall,
+            "us_per_robot_tick": wall / config.ticks / robots * 1e6, "clones": run.counts["clones"],
+            "mutations": run.counts["mutations"]}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--robots", type=int, nargs="+", default=[20, 50, 100, 200])
+    parser.add_argument("--minutes", type=float, default=25.0)
+    args = parser.parse_args()
+    rows = [bench(20, args.minutes, args.repeats, "plausibility")] if 20 in args.robots else []
+    rows += [bench(n, args.minutes, args.repeats if n <= 50 else 1, "none") for n in args.robots]
+    out = ROOT / "bench" / "results" / "swarm.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"machine": machine(), "rows": rows}, indent=1) + "\n")
+    print(f"{'robots':>6} {'reduction':>12} {'arena (m)':>13} {'wall s':>7} {'x real time':>11} {'us/robot-tick':>13}")
+    for r in rows:
+        print(f"{r['robots']:>6} {r['reduction']:>12} {r['arena_m'][0]:5.2f} x {r['arena_m'][1]:5.2f} "
+              f"{r['wall_s_median']:7.2f} {r['times_real_time']:11.0f} {r['us_per_robot_tick']:13.1f}")
+    print(f"written: {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
