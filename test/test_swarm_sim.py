@@ -90,6 +90,22 @@ def test_a_robot_pressed_into_a_corner_counts_as_clustered():
     assert not run.clustered[:30].any()  # nobody is clustered before 30 s of stillness
 
 
+def test_hooked_robots_stay_together_and_dead_sensors_see_nothing():
+    poses = np.array([[0.30, 0.50, -np.pi / 2], [0.30, 0.532, np.pi / 2]])  # touching, facing apart
+    free = run_swarm(MOVE, SwarmConfig(robots=2, minutes=0.1, arena=QUIET), seed=1, poses=poses, evolve=False)
+    assert abs(free.y[-1, 1] - free.y[-1, 0]) > 0.05
+    hooks = dataclasses.replace(QUIET, hook_rate=1.0, unhook_rate=0.0)
+    held = run_swarm(MOVE, SwarmConfig(robots=2, minutes=0.1, arena=hooks), seed=1, poses=poses, evolve=False)
+    assert abs(held.y[-1, 1] - held.y[-1, 0]) < 0.04
+    from fsa_evolve.swarm.arena import Arena
+
+    blind = Arena(dataclasses.replace(QUIET, dead_sensors=1.0), poses, np.random.default_rng(0))
+    blind._touching()
+    seeing = Arena(QUIET, poses, np.random.default_rng(0))
+    seeing._touching()
+    assert blind.sense().max() == 0 and seeing.sense().max() == 255
+
+
 def test_the_collision_avoidance_test_tells_avoiders_from_rammers_and_sitters():
     assert collision_avoidance(START)["passed"]
     rammer = collision_avoidance(MOVE)

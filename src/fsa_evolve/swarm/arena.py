@@ -40,6 +40,13 @@ class ArenaConfig:
     contact_margin: float = 0.002  # a gap below this counts as touching
     wall_slip: float = 0.3  # share of the along-wall motion a body pushing into a wall keeps (friction)
     pillars: tuple[tuple[float, float, float], ...] = ()  # (x, y, radius) fixed obstacles
+    # A hardware anomaly the paper blames for its clusters: docking connectors that hook. Each
+    # tick a touching pair hooks with probability hook_rate and a hooked pair comes apart with
+    # probability unhook_rate; hooked bodies are held in contact. 0 (the default) turns it off.
+    hook_rate: float = 0.0
+    unhook_rate: float = 0.01
+    # Another: each sensor of each robot is dead (reads 0 whatever it faces) with this probability.
+    dead_sensors: float = 0.0
 
     def scaled(self, robots: int, base_robots: int = 20) -> "ArenaConfig":
         """The same density for more robots: both sides grow by sqrt(robots / base_robots)."""
@@ -68,6 +75,8 @@ class Arena:
         self.dist = np.zeros((self.n, self.n))  # centre distances after the last tick
         self._upper = np.triu(np.ones((self.n, self.n), dtype=bool), 1)
         self._diag = np.eye(self.n, dtype=bool)
+        self.hooked = np.zeros((self.n, self.n), dtype=bool)  # upper triangle: pairs held together
+        self.alive = rng.random((self.n, 6)) >= config.dead_sensors if config.dead_sensors > 0 else None
 
     @property
     def pose(self) -> np.ndarray:
@@ -78,6 +87,10 @@ class Arena:
     def step(self, instruction: np.ndarray, param: np.ndarray) -> np.ndarray:
         """Perform each robot's instruction for one tick; returns the distance each moved."""
         c = self.c
+        if c.hook_rate > 0:  # pairs touching since the last tick may hook
+            touching = (self.dist < 2 * c.body_radius + c.contact_margin) & self._upper
+            draw = self.rng.random((2, self.n, self.n))
+            self.hooked = (self.hooked & (draw[0] >= c.unhook_rate)) | (touching & (draw[1] < c.hook_rate))
         scale = param * (1.0 / 255.0)
         v = ((instruction == _MOVE) * 1.0 - (instruction == _BACKWARD)) * scale
         w = ((instruction == _LEFT) * 1.0 - (instruction == _RIGHT)) * scale
@@ -105,7 +118,10 @@ class Arena:
         dx = x[None, :] - x[:, None]
         dy = y[None, :] - y[:, None]
         d = np.hypot(dx, dy)
-        i, j = np.nonzero((d < 2 * r) & self._upper)
+        if self.c.hook_rate > 0:
+            i, j = np.nonzero(((d < 2 * r) | self.hooked) & self._upper)
+        else:
+            i, j = np.nonzero((d < 2 * r) & self._upper)
         if len(i):
             dd = np.maximum(d[i, j], 1e-9)
             push = (2 * r - dd) / (2 * dd)
@@ -172,6 +188,8 @@ class Arena:
             if len(i):
                 self._disc_readings(value, i, qx[i, k], qy[i, k], gap[i, k])
         value += c.sensor_noise * self.rng.standard_normal(value.shape)
+        if self.alive is not None:
+            value *= self.alive
         return np.minimum(np.maximum(np.rint(value), 0), 255).astype(np.int64)
 
     def _disc_readings(self, value: np.ndarray, i: np.ndarray, dx: np.ndarray, dy: np.ndarray,

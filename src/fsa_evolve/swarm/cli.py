@@ -8,6 +8,7 @@ import argparse
 import csv
 import json
 import sys
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
@@ -33,6 +34,11 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
                    help="fitness halving once each 30 s (intent) or as the C code does it (literal)")
     p.add_argument("--start", metavar="PHENOME", help="automaton every robot starts with (.bin or .yaml); "
                    "default config/swarm/collision_avoidance.yaml")
+    p.add_argument("--hooks", type=_rate, default=0.0, metavar="P",
+                   help="hardware anomaly: touching robots hook with probability P per tick (docking "
+                   "connectors; about 1 %% of them come apart each tick); default 0, off")
+    p.add_argument("--dead-sensors", type=_rate, default=0.0, metavar="Q",
+                   help="hardware anomaly: each IR sensor of each robot reads 0 forever with probability Q; default 0")
     p.add_argument("--workers", type=positive, default=1, help="processes; default 1")
     p.add_argument("--out", help="folder for swarm.json, series.npz and the PNG figures")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -69,6 +75,16 @@ def _minutes(text: str) -> float:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number of minutes") from None
     if not 0 < value <= 24 * 60:
         raise argparse.ArgumentTypeError(f"{value} is not in (0, 1440] minutes")
+    return value
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a probability") from None
+    if not 0 <= value <= 1:
+        raise argparse.ArgumentTypeError(f"{value} is not a probability in [0, 1]")
     return value
 
 
@@ -143,6 +159,7 @@ def _sensor_rows(path: str, n: int) -> list[list[int]]:
 def _swarm_config(args: argparse.Namespace) -> SwarmConfig:
     base = SwarmConfig()
     arena = base.arena.scaled(args.robots) if args.robots > base.robots else base.arena
+    arena = replace(arena, hook_rate=getattr(args, "hooks", 0.0), dead_sensors=getattr(args, "dead_sensors", 0.0))
     return SwarmConfig(robots=args.robots, minutes=args.minutes, arena=arena,
                        reduction=getattr(args, "reduction", "none"), halving=getattr(args, "halving", "intent"))
 

@@ -111,7 +111,8 @@ class Experiment:
 
     def summary(self) -> dict[str, Any]:
         return {**summarise(self.facts, self.seed), "seed": self.seed, "minutes": self.config.minutes,
-                "reduction": self.config.reduction, "halving": self.config.halving}
+                "reduction": self.config.reduction, "halving": self.config.halving,
+                "hook_rate": self.config.arena.hook_rate, "dead_sensors": self.config.arena.dead_sensors}
 
 
 def run_experiment(start: bytes, config: SwarmConfig, *, seed: int, runs: int, executor: Executor,
