@@ -49,6 +49,7 @@ bench: deps
 	@$(RUN) python bench/bench_engine.py
 	@$(RUN) python bench/bench_drake.py
 	@$(RUN) python bench/bench_validate.py
+	@$(RUN) python bench/bench_swarm.py
 
 clean:
 	rm -rf build build.log

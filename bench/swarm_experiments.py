@@ -28,7 +28,8 @@ LABELS = {"unclustered_positive_fitness": "unclustered with positive fitness",
 
 def _row(name: str, s: dict) -> str:
     cells = [f"{s[k]:.1%} [{s[k + '_ci95'][0]:.1%}, {s[k + '_ci95'][1]:.1%}]" for k in HEADLINE]
-    return f"| {name} | {s['runs']} | " + " | ".join(cells) + f" | {s['mean_fitness']:.0f} | {s['seconds_per_run']:.2f} |"
+    tail = f" | {s['mean_fitness']:.0f} | {s['seconds_per_run']:.2f} |"
+    return f"| {name} | {s['runs']} | " + " | ".join(cells) + tail
 
 
 def main() -> int:
