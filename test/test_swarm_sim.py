@@ -172,3 +172,10 @@ def test_offline_evolution_is_reproducible_and_keeps_its_best():
         b = evolve_offline(START, config, swarm, seed=1, executor=pool)
     assert a.best == b.best and a.history == b.history
     assert len(a.history) == 3 and a.best_fitness == a.history[-1]["best"]
+
+
+def test_the_fitness_figure_averages_over_a_trailing_window_and_skips_gaps():
+    from fsa_evolve.swarm.plots import _moving_mean
+
+    out = _moving_mean(np.array([[1.0, 2.0, 3.0, np.nan, 5.0]]), 2)
+    assert out.tolist() == [[1.0, 1.5, 2.5, 3.0, 5.0]]

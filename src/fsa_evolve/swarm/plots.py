@@ -12,21 +12,36 @@ from fsa_evolve.plots import _pyplot, _save
 from fsa_evolve.swarm.arena import ArenaConfig
 
 
+def _moving_mean(series: np.ndarray, window: int) -> np.ndarray:
+    """Trailing mean over ``window`` samples of each row, ignoring NaN."""
+    ok = ~np.isnan(series)
+    total = np.cumsum(np.where(ok, series, 0.0), axis=1)
+    count = np.cumsum(ok, axis=1)
+    total[:, window:] = total[:, window:] - total[:, :-window]
+    count[:, window:] = count[:, window:] - count[:, :-window]
+    with np.errstate(all="ignore"):
+        return np.where(count > 0, total / np.maximum(count, 1), np.nan)
+
+
 def plot_swarm_fitness(exp: Any, out: str | Path) -> Path:
-    """Mean fitness of all robots and of the unclustered ones over time (mean over runs, with
-    the runs' 10-90 % band), and the clustered share below."""
+    """Mean fitness of all robots and of the unclustered ones over time, averaged over the
+    last 30 s (one halving period) so the halving's saw-tooth does not hide the trend; mean
+    over runs with the runs' 10-90 % band; the clustered share below."""
     plt = _pyplot()
     minutes = exp.times / 60.0
+    step = float(exp.times[1] - exp.times[0]) if len(exp.times) > 1 else 1.0
+    window = max(1, int(round(exp.config.halving_period / step)))
     fig, (ax, ax_c) = plt.subplots(2, 1, figsize=(7, 5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
     for series, label, colour, style in ((exp.mean_fitness, "all robots", "#546e7a", ":"),
                                          (exp.mean_fitness_unclustered, "unclustered robots", "#1565c0", "-")):
+        smooth = _moving_mean(np.asarray(series, dtype=float), window)
         with np.errstate(all="ignore"):
-            mean = np.nanmean(series, axis=0)
+            mean = np.nanmean(smooth, axis=0)
             if len(series) > 1:
-                lo, hi = np.nanpercentile(series, [10, 90], axis=0)
+                lo, hi = np.nanpercentile(smooth, [10, 90], axis=0)
                 ax.fill_between(minutes, lo, hi, color=colour, alpha=0.15, linewidth=0)
         ax.plot(minutes, mean, style, color=colour, label=label)
-    ax.set_ylabel("fitness (CalcFitness_CollAvoid)")
+    ax.set_ylabel("fitness, mean of the last 30 s")
     ax.set_title(f"{len(exp.facts)} run(s), {exp.facts[0]['robots']} robots, reduction: {exp.config.reduction}")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left")
