@@ -5,7 +5,9 @@ find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
 
 catkin_python_setup()
 
-add_message_files(FILES EvolutionStatus.msg)
+add_message_files(FILES EvolutionStatus.msg JasmineSensors.msg JasmineFitness.msg JasminePhenome.msg
+  JasmineBridgeStatus.msg)
+add_service_files(FILES UploadPhenome.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs)

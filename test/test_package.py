@@ -17,7 +17,8 @@ from rosutil import roscore, stop_group
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ["fsa_evolve", "fsa_evolve.cli", "fsa_evolve.engine", "fsa_evolve.operators", "fsa_evolve.genome",
         "fsa_evolve.fsa_io", "fsa_evolve.reporters", "fsa_evolve.tasks.grasp", "fsa_evolve.draw",
-        "fsa_evolve.plots", "fsa_evolve.executors", "fsa_evolve.checkpoint"]
+        "fsa_evolve.plots", "fsa_evolve.executors", "fsa_evolve.checkpoint", "fsa_evolve.swarm.cli",
+        "fsa_evolve.swarm.experiment", "fsa_evolve.swarm.offline", "fsa_evolve.swarm.station", "fsa_evolve.swarm.wire"]
 
 
 def test_package_xml_and_python_agree_on_the_version() -> None:
