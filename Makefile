@@ -32,7 +32,7 @@ $(VENV_STAMP): requirements.txt setup.py package.xml | apt
 	$(PY) -m pip install --quiet --disable-pip-version-check --no-build-isolation --no-deps -e .
 	@touch $@
 
-$(BUILD_STAMP): CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wildcard srv/*.srv) $(wildcard scripts/*.py) $(VENV_STAMP)
+$(BUILD_STAMP): CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wildcard srv/*.srv) $(wildcard action/*.action) $(wildcard scripts/*.py) $(VENV_STAMP)
 	cmake -S $(ROOT) -B $(ROOT)/build -DCATKIN_DEVEL_PREFIX=$(ROOT)/build/devel \
 	  -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(ROOT)/build.log 2>&1 \
 	  || { tail -n 30 $(ROOT)/build.log; exit 1; }

@@ -7,6 +7,7 @@ packages=(
   python3-genpy python3-genmsg ros-std-msgs python3-std-msgs catkin ros-message-generation
   libstd-msgs-dev librostest-dev python3-venv cmake g++ make
   python3-actionlib python3-actionlib-msgs python3-geometry-msgs python3-move-base-msgs
+  ros-actionlib-msgs libactionlib-msgs-dev
   graphviz
 )
 missing=()

@@ -52,8 +52,11 @@ def save_fsa(path: str | Path, fsa: SkillFsa, *, task: str, provenance: Mapping[
 
 def read_fsa_document(path: str | Path) -> dict[str, Any]:
     """The file's top-level mapping, with the format and version checked."""
-    source = str(path)
-    data = read_yaml(path)
+    return check_fsa_document(read_yaml(path), str(path))
+
+
+def check_fsa_document(data: Any, source: str) -> dict[str, Any]:
+    """A top-level mapping (from a file or the parameter server) with format and version checked."""
     if not isinstance(data, dict):
         raise InputError(source, "an FSA file is a YAML mapping with keys " + ", ".join(_TOP_KEYS))
     if data.get("format") != FORMAT:

@@ -41,12 +41,18 @@ def fsa_skill(name: str, library: SkillLibrary, *, budget: int = SUB_BUDGET) -> 
     inner = parse_fsa(document, library.specs, source=str(path))
     if any(state.skill.startswith(PREFIX) for state in inner.states):
         raise InputError(str(path), "an FSA used as a skill may not itself call FSA skills", "states")
-    compiled = CompiledFsa(inner, library)
-
-    def run(values: tuple[float, ...], world: object, bb: Blackboard, rng: np.random.Generator) -> str:
-        return compiled.run(world, rng=rng, budget=budget, blackboard=bb, record=False).outcome
-
     spec = SkillSpec(name, (*inner.outcomes, TIMEOUT),
                      doc=f"run the evolved FSA {path.name} ({len(inner)} states, task "
                          f"'{document.get('task')}') to its end")
-    return Skill(spec, run)
+    return Skill(spec, FsaRun(CompiledFsa(inner, library), library, budget))
+
+
+class FsaRun:
+    """The run function of an ``fsa:`` skill; ``library`` holds the skills its FSA calls (a
+    skill server serves those too)."""
+
+    def __init__(self, compiled: CompiledFsa, library: SkillLibrary, budget: int) -> None:
+        self.compiled, self.library, self.budget = compiled, library, budget
+
+    def __call__(self, values: tuple[float, ...], world: object, bb: Blackboard, rng: np.random.Generator) -> str:
+        return self.compiled.run(world, rng=rng, budget=self.budget, blackboard=bb, record=False).outcome

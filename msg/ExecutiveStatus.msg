@@ -1,0 +1,11 @@
+# The executive's state, published on every step (and latched at the end).
+std_msgs/Header header
+string fsa                # the FSA's file or parameter name
+string state              # the current state ('' before start and after the end)
+string skill
+string last_outcome
+uint32 step
+uint32 budget
+float64 elapsed           # seconds since the run started
+bool running
+string outcome            # the run's outcome once it ended

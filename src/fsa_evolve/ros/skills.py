@@ -1,0 +1,191 @@
+"""The skill server node: a task's skills as actionlib servers, ``/skills/<name>`` (Skill.action).
+
+Backends: ``symbolic`` (the offline world) or ``drake`` (the Drake-backed world of
+``fsa-evolve validate``): the same skill functions and specs, so the whole robot loop runs
+on a machine without a robot. ``pr2``: the real robot's adapters, all ten manipulation skills
+with the same specs: ``move_base`` sends a MoveBaseGoal (the relative motion, in
+``~base_frame``, default base_link) to the standard ``move_base`` action (``~move_base_action``)
+and maps SUCCEEDED to succeeded, ABORTED or REJECTED to failed; every other skill ends aborted
+with "not configured" until a user writes its adapter (perception, arm control).
+
+Each served skill's spec (outcomes, parameters in their units) is put on the parameter
+server at ``/skills/<name>``, which is how the executive checks an FSA against what is
+actually served. ``~reset`` (ResetWorld) draws a new scenario.
+
+Parameters: ``~task`` (reach), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
+skill noise (seed, 12, 1)), ``~delay`` (0 s: extra time each skill takes, as a real one would),
+``~skills`` (all the task's skills but ``fsa:`` ones, which the executive runs itself, plus
+the skills those call).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import threading
+import time
+from typing import Any, Callable
+
+import actionlib
+import rospy
+
+from fsa_evolve.errors import FsaEvolveError, InputError
+from fsa_evolve.evaluation import make_rng
+from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
+from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
+from fsa_evolve.srv import ResetWorld, ResetWorldResponse
+from fsa_evolve.tasks import get_task
+
+SERVE_STREAM = 12
+BACKENDS = ("symbolic", "drake", "pr2")
+PR2_NOT_CONFIGURED = ("skill '{name}' is not configured on the pr2 backend: only move_base drives the real "
+                      "robot (through move_base); write an adapter in fsa_evolve.ros.skills for this one")
+
+
+def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
+    return {"outcomes": list(spec.outcomes), "doc": spec.doc, "backend": backend,
+            "params": [{"name": p.name, "lo": p.lo, "hi": p.hi, "unit": p.unit} for p in spec.params]}
+
+
+class SkillServer:
+    def __init__(self, get_param: Callable[..., Any]) -> None:
+        self.task = get_task(str(get_param("~task", "reach")))
+        self.backend = str(get_param("~backend", "symbolic"))
+        if self.backend not in BACKENDS:
+            raise InputError("~backend", f"{self.backend!r} is not one of {', '.join(BACKENDS)}")
+        self.delay = float(get_param("~delay", 0.0))
+        wanted = get_param("~skills", None)
+        if self.backend == "pr2":
+            self.move_base = Pr2MoveBase(str(get_param("~move_base_action", "move_base")),
+                                         str(get_param("~base_frame", "base_link")),
+                                         float(get_param("~move_base_timeout", 60.0)))
+        served = {s.name: s for s in self.task.library.skills.values() if not s.name.startswith("fsa:")}
+        for skill in self.task.library.skills.values():  # and what the task's fsa: skills call
+            inner = getattr(skill.run, "library", None)
+            if isinstance(inner, SkillLibrary):
+                served.update({s.name: s for s in inner.skills.values() if s.name not in served})
+        served = list(served.values())
+        if self.backend == "pr2":
+            from fsa_evolve.tasks.manipulation import library
+
+            served = list(library(("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push",
+                                   "grasp", "place", "open_gripper"), "pr2").skills.values())
+        if wanted:
+            unknown = sorted(set(wanted) - {s.name for s in served})
+            if unknown:
+                raise InputError("~skills", f"task '{self.task.name}' has no skill {unknown[0]!r}; it has "
+                                 + ", ".join(s.name for s in served))
+            served = [s for s in served if s.name in wanted]
+        self.skills = {s.name: s for s in served}
+        self.lock = threading.Lock()  # one skill acts on the world at a time
+        self.reset(int(get_param("~seed", 1)))
+        self.servers = {}
+        for name, skill in self.skills.items():
+            server = actionlib.SimpleActionServer(f"/skills/{name}", SkillAction,
+                                                  execute_cb=self._executor(skill), auto_start=False)
+            self.servers[name] = server
+            server.start()
+            rospy.set_param(f"/skills/{name}", spec_to_param(skill.spec, self.backend))
+        rospy.Service("~reset", ResetWorld, lambda req: ResetWorldResponse(scenario=self.reset(req.seed)))
+
+    def reset(self, seed: int) -> str:
+        make = self.task.make_world
+        with self.lock:
+            if self.backend == "pr2":
+                self.world, self.rng = None, make_rng(seed, SERVE_STREAM, 1)
+                return "the real robot: no scenario to draw"
+            if self.backend == "drake":
+                from fsa_evolve.drake.validate import factory
+                from fsa_evolve.drake.world import DrakeWorld
+
+                make = factory(self.task, "~task")
+                scenario = make.make_scenario(make_rng(seed, SERVE_STREAM, 0))
+                self.world = DrakeWorld(scenario, make.config, ik_rng=make_rng(seed, SERVE_STREAM, 2))
+            else:
+                self.world = make(make_rng(seed, SERVE_STREAM, 0))
+            self.rng = make_rng(seed, SERVE_STREAM, 1)
+        scenario = getattr(self.world, "scenario", None)
+        text = f"seed {seed}: {scenario}" if scenario is not None else f"seed {seed}"
+        rospy.loginfo("skill server (%s, %s): new world, %s", self.task.name, self.backend, text)
+        return text[:500]
+
+    def _executor(self, skill: Skill) -> Callable[[Any], None]:
+        server_of = self.servers
+
+        def execute(goal: Any) -> None:
+            server = server_of[skill.name]
+            spec = skill.spec
+            try:
+                if len(goal.params) != spec.n_params:
+                    raise InputError(f"goal of {skill.name}", f"{len(goal.params)} parameters; the skill takes "
+                                     f"{spec.n_params}")
+                board = json.loads(goal.blackboard) if goal.blackboard else {}
+            except (InputError, ValueError) as exc:
+                server.set_aborted(SkillResult(outcome="", reason=str(exc), blackboard=goal.blackboard))
+                return
+            server.publish_feedback(SkillFeedback(phase="running"))
+            deadline = time.monotonic() + self.delay
+            while time.monotonic() < deadline:
+                if server.is_preempt_requested() or rospy.is_shutdown():
+                    server.set_preempted(SkillResult(outcome="", reason="preempted", blackboard=goal.blackboard))
+                    return
+                time.sleep(0.01)
+            try:
+                with self.lock:
+                    if self.backend == "pr2":
+                        outcome = self.move_base(tuple(goal.params), server, skill.name)
+                    else:
+                        outcome = skill.run(tuple(goal.params), self.world, board, self.rng)
+            except FsaEvolveError as exc:
+                server.set_aborted(SkillResult(outcome="", reason=str(exc), blackboard=goal.blackboard))
+                return
+            server.set_succeeded(SkillResult(outcome=outcome, reason="", blackboard=json.dumps(board)))
+
+        return execute
+
+
+class Pr2MoveBase:
+    """The pr2 backend's move_base skill: a relative motion as a MoveBaseGoal."""
+
+    def __init__(self, action: str, frame: str, timeout: float) -> None:
+        from move_base_msgs.msg import MoveBaseAction
+
+        self.client = actionlib.SimpleActionClient(action, MoveBaseAction)
+        self.action, self.frame, self.timeout = action, frame, timeout
+
+    def __call__(self, values: tuple[float, ...], server: Any, name: str) -> str:
+        from actionlib_msgs.msg import GoalStatus
+        from move_base_msgs.msg import MoveBaseGoal
+
+        if name != "move_base":
+            raise SkillNotConfigured(PR2_NOT_CONFIGURED.format(name=name))
+        if not self.client.wait_for_server(rospy.Duration(5.0)):
+            raise SkillNotConfigured(f"move_base: no action server at '{self.action}' (is move_base running?)")
+        goal = MoveBaseGoal()
+        goal.target_pose.header.frame_id = self.frame
+        goal.target_pose.header.stamp = rospy.Time.now()
+        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = values
+        goal.target_pose.pose.orientation.w = 1.0
+        self.client.send_goal(goal)
+        deadline = time.monotonic() + self.timeout
+        while not self.client.wait_for_result(rospy.Duration(0.05)):
+            if server.is_preempt_requested() or time.monotonic() > deadline or rospy.is_shutdown():
+                self.client.cancel_goal()
+                return "failed"
+        return "succeeded" if self.client.get_state() == GoalStatus.SUCCEEDED else "failed"
+
+
+class SkillNotConfigured(FsaEvolveError):
+    pass
+
+
+def main() -> int:
+    rospy.init_node("skill_server")
+    try:
+        server = SkillServer(rospy.get_param)
+    except FsaEvolveError as exc:
+        print(f"skill_server: error: {exc}", file=sys.stderr)
+        return 2
+    rospy.loginfo("skill server: %s", ", ".join(server.skills))
+    rospy.spin()
+    return 0

@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""A ROS node for test_executive.py (not collected by pytest): drives the executive's RunFsa
+action and prints one JSON line of what it saw.
+
+    executive_check.py run FSA_PATH [TIMEOUT]      run once, report result and introspection
+    executive_check.py preempt FSA_PATH            start, cancel after step 2, start again
+"""
+
+import json
+import sys
+import time
+
+import actionlib
+import rospy
+from actionlib_msgs.msg import GoalStatus
+
+from fsa_evolve.msg import ExecutiveStatus, FsaStructure, FsaTransition, RunFsaAction, RunFsaGoal
+
+
+def main():
+    mode, path = sys.argv[1], sys.argv[2]
+    timeout = float(sys.argv[3]) if len(sys.argv) > 3 else 60.0
+    rospy.init_node("executive_check", anonymous=True, disable_signals=True)
+    statuses, transitions, structures = [], [], []
+    rospy.Subscriber("/executive/status", ExecutiveStatus, statuses.append)
+    rospy.Subscriber("/executive/transitions", FsaTransition, transitions.append)
+    rospy.Subscriber("/executive/structure", FsaStructure, structures.append)
+    client = actionlib.SimpleActionClient("/executive/run", RunFsaAction)
+    if not client.wait_for_server(rospy.Duration(20)):
+        print(json.dumps({"error": "no executive"}))
+        return
+    time.sleep(0.5)  # let the subscriptions connect
+    out = {}
+    if mode == "preempt":
+        steps = []
+        client.send_goal(RunFsaGoal(fsa_path=path), feedback_cb=lambda f: steps.append(f.step))
+        deadline = time.monotonic() + timeout
+        while (not steps or steps[-1] < 2) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        t0 = time.monotonic()
+        client.cancel_goal()
+        client.wait_for_result(rospy.Duration(timeout))
+        out["first"] = {"state": GoalStatus.to_string(client.get_state()), "outcome": client.get_result().outcome,
+                        "steps": client.get_result().steps, "cancel_seconds": time.monotonic() - t0}
+    client.send_goal(RunFsaGoal(fsa_path=path))
+    finished = client.wait_for_result(rospy.Duration(timeout))
+    result = client.get_result()
+    time.sleep(0.5)
+    out.update({"finished": finished, "state": GoalStatus.to_string(client.get_state()),
+                "outcome": result.outcome if result else None, "steps": result.steps if result else None,
+                "reason": result.reason if result else None, "trace": list(result.trace) if result else [],
+                "transitions": len(transitions), "statuses": len(statuses),
+                "last_status": {"running": statuses[-1].running, "outcome": statuses[-1].outcome} if statuses else None,
+                "structure_states": len(structures[-1].states) if structures else 0})
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()

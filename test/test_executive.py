@@ -1,0 +1,172 @@
+"""The skill servers and the FSA executive on a real roscore: the shipped FSAs run to their
+outcome (symbolic and Drake), preemption, a skill server killed mid-run, bad and unservable
+FSA files."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from rosutil import roscore, stop_group
+
+ROOT = Path(__file__).resolve().parents[1]
+CHECK = ROOT / "test" / "rostest" / "executive_check.py"
+REACH = ROOT / "config" / "fsa" / "reach.yaml"
+STACK = ROOT / "config" / "fsa" / "stack.yaml"
+pytestmark = pytest.mark.ros
+
+
+@contextmanager
+def node(env: dict, *args: str) -> Iterator[subprocess.Popen]:
+    proc = subprocess.Popen(["rosrun", "fsa_evolve", *args], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    try:
+        yield proc
+    finally:
+        stop_group(proc)
+
+
+def check(env: dict, *args: str, timeout: float = 120) -> dict:
+    done = subprocess.run([sys.executable, str(CHECK), *args], env=env, capture_output=True, text=True,
+                          timeout=timeout, start_new_session=True)
+    lines = [ln for ln in done.stdout.splitlines() if ln.startswith("{")]
+    assert lines, (done.stdout, done.stderr[-2000:])
+    return json.loads(lines[-1])
+
+
+def test_executive_launch_runs_the_shipped_reach_fsa_to_succeeded(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env:
+        proc = subprocess.Popen(["roslaunch", "fsa_evolve", "executive.launch", f"fsa:={REACH}", "seed:=2"], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        try:
+            log, _ = proc.communicate(timeout=120)
+        finally:
+            stop_group(proc)
+    assert "executive: reach.yaml: succeeded after" in log, log[-3000:]
+
+
+def test_the_action_reports_each_step_and_the_structure(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2"), \
+            node(env, "executive.py"):
+        seen = check(env, "run", str(REACH))
+    assert seen["outcome"] == "succeeded" and seen["state"] == "SUCCEEDED", seen
+    assert seen["transitions"] == seen["steps"] == len(seen["trace"]) > 1
+    assert seen["structure_states"] == 3 and seen["last_status"] == {"running": False, "outcome": "succeeded"}
+
+
+def test_a_run_can_be_preempted_and_started_again(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.3"), \
+            node(env, "executive.py"):
+        seen = check(env, "preempt", str(REACH))
+    assert seen["first"]["state"] == "PREEMPTED" and seen["first"]["outcome"] == "preempted", seen
+    assert seen["first"]["cancel_seconds"] < 3 and seen["first"]["steps"] >= 2
+    assert seen["outcome"] == "succeeded", seen
+
+
+def test_a_skill_server_killed_mid_run_aborts_the_run_with_a_reason(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, \
+            node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=1.0") as server, \
+            node(env, "executive.py", "_skill_timeout:=3"):
+        proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "60"], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            time.sleep(4)
+            stop_group(server)
+            out, err = proc.communicate(timeout=60)
+        finally:
+            stop_group(proc)
+    seen = json.loads([ln for ln in out.splitlines() if ln.startswith("{")][-1])
+    assert seen["state"] == "ABORTED" and seen["outcome"] == "aborted", seen
+    assert "did not finish within 3 s" in seen["reason"]
+
+
+def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack", "_seed:=4"), \
+            node(env, "executive.py"):
+        seen = check(env, "run", str(STACK))
+    assert seen["finished"] and seen["outcome"] in ("succeeded", "failed", "timeout"), seen
+    assert any(step.startswith("fsa_reach_") for step in seen["trace"])
+
+
+def _run_once(env: dict, fsa: Path, timeout: float = 60) -> subprocess.CompletedProcess:
+    return subprocess.run(["rosrun", "fsa_evolve", "executive.py", f"_fsa_path:={fsa}", "_run_once:=true",
+                           "_connect_timeout:=2"], env=env, capture_output=True, text=True, timeout=timeout,
+                          start_new_session=True)
+
+
+def test_a_bad_fsa_file_and_an_unserved_skill_are_one_line_errors_before_anything_moves(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(REACH.read_text().replace("transitions: {failed: detect_1", "transitions: {failed: nowhere_1", 1))
+    fly = tmp_path / "fly.yaml"
+    fly.write_text(REACH.read_text().replace("skill: push", "skill: fly", 1))
+    assert bad.read_text() != REACH.read_text() and fly.read_text() != REACH.read_text()
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach"):
+        done = _run_once(env, bad)
+        assert done.returncode == 2 and "nowhere_1" in done.stderr and "Traceback" not in done.stderr, done.stderr
+        assert len(done.stderr.strip().splitlines()) == 1
+        done = _run_once(env, fly)
+        assert done.returncode == 2 and "unknown skill 'fly'" in done.stderr, done.stderr
+        assert "skills served now: check_reachable, detect, nn_move, push" in done.stderr
+    with roscore(tmp_path / "ros2") as env, node(env, "skill_server.py", "_task:=reach", "_skills:=[detect, nn_move]"):
+        done = _run_once(env, REACH)  # push is not served
+        assert done.returncode == 2 and "unknown skill 'push'" in done.stderr, done.stderr
+        assert "skills served now: detect, nn_move" in done.stderr
+
+
+@pytest.mark.slow
+def test_the_reach_fsa_runs_against_drake_skill_servers(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, \
+            node(env, "skill_server.py", "_task:=reach", "_backend:=drake", "_seed:=2"), \
+            node(env, "executive.py", "_skill_timeout:=120", "_connect_timeout:=120"):
+        seen = check(env, "run", str(REACH), "400", timeout=480)
+    assert seen["finished"] and seen["outcome"] == "succeeded", seen
+
+
+PR2_FSA = """\
+format: fsa_evolve/skill_fsa
+version: 1
+task: reach
+start: forward_1
+outcomes: [succeeded, failed]
+states:
+  forward_1:
+    skill: move_base
+    params: [0.75, 0.5]
+    transitions: {succeeded: back_1, failed: failed, collided: failed}
+  back_1:
+    skill: move_base
+    params: [0.25, 0.5]
+    transitions: {succeeded: succeeded, failed: look_1, collided: failed}
+  look_1:
+    skill: detect
+    params: []
+    transitions: {succeeded: succeeded, failed: failed}
+"""
+FAKE = ROOT / "test" / "rostest" / "fake_move_base.py"
+
+
+def test_the_pr2_backend_drives_the_base_through_move_base_and_says_what_is_not_configured(tmp_path: Path) -> None:
+    fsa = tmp_path / "pr2.yaml"
+    fsa.write_text(PR2_FSA)
+    with roscore(tmp_path / "ros") as env:
+        fake = subprocess.Popen([sys.executable, str(FAKE)], env=env, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
+        try:
+            with node(env, "skill_server.py", "_backend:=pr2"), node(env, "executive.py"):
+                seen = check(env, "run", str(fsa))
+                goals = subprocess.run(["rostopic", "echo", "-n", "1", "/fake_move_base/goals"], env=env,
+                                       capture_output=True, text=True, timeout=30).stdout
+        finally:
+            stop_group(fake)
+    # forward 0.75 of [-0.6, 0.6] is +0.3 m: succeeded; then 0.25 is -0.3 m: the fake aborts it,
+    # so the FSA goes on to detect, which the pr2 backend does not have yet.
+    assert seen["trace"] == ["forward_1:succeeded", "back_1:failed"], seen
+    assert seen["outcome"] == "aborted" and "skill 'detect' is not configured on the pr2 backend" in seen["reason"]
+    assert "base_link -0.300 0.000" in goals
