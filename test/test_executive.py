@@ -113,7 +113,8 @@ def test_a_bad_fsa_file_and_an_unserved_skill_are_one_line_errors_before_anythin
         assert len(done.stderr.strip().splitlines()) == 1
         done = _run_once(env, fly)
         assert done.returncode == 2 and "unknown skill 'fly'" in done.stderr, done.stderr
-        assert "skills served now: check_reachable, detect, nn_move, push" in done.stderr
+        assert "skills served now: approach, check_reachable, detect, grasp, move_base, nn_move, open_gripper, place, " \
+               "push, select" in done.stderr
     with roscore(tmp_path / "ros2") as env, node(env, "skill_server.py", "_task:=reach", "_skills:=[detect, nn_move]"):
         done = _run_once(env, REACH)  # push is not served
         assert done.returncode == 2 and "unknown skill 'push'" in done.stderr, done.stderr

@@ -14,8 +14,8 @@ actually served. ``~reset`` (ResetWorld) draws a new scenario.
 
 Parameters: ``~task`` (reach), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
 skill noise (seed, 12, 1)), ``~delay`` (0 s: extra time each skill takes, as a real one would),
-``~skills`` (all the task's skills but ``fsa:`` ones, which the executive runs itself, plus
-the skills those call).
+``~skills`` (default: all the task's skills but ``fsa:`` ones, which the executive runs
+itself, plus the skills those call, plus, in a manipulation world, all ten manipulation skills).
 """
 
 from __future__ import annotations
@@ -35,8 +35,12 @@ from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
 from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
 from fsa_evolve.tasks import get_task
+from fsa_evolve.tasks.manipulation import WorldFactory
+from fsa_evolve.tasks.manipulation import library as manipulation_library
 
 SERVE_STREAM = 12
+MANIPULATION_SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp",
+                       "place", "open_gripper")
 BACKENDS = ("symbolic", "drake", "pr2")
 PR2_NOT_CONFIGURED = ("skill '{name}' is not configured on the pr2 backend: only move_base drives the real "
                       "robot (through move_base); write an adapter in fsa_evolve.ros.skills for this one")
@@ -64,12 +68,10 @@ class SkillServer:
             inner = getattr(skill.run, "library", None)
             if isinstance(inner, SkillLibrary):
                 served.update({s.name: s for s in inner.skills.values() if s.name not in served})
+        if isinstance(self.task.make_world, WorldFactory):  # a manipulation world: all its skills act on it
+            served.update({s.name: s for s in manipulation_library(MANIPULATION_SKILLS, self.backend).skills.values()
+                           if s.name not in served})
         served = list(served.values())
-        if self.backend == "pr2":
-            from fsa_evolve.tasks.manipulation import library
-
-            served = list(library(("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push",
-                                   "grasp", "place", "open_gripper"), "pr2").skills.values())
         if wanted:
             unknown = sorted(set(wanted) - {s.name for s in served})
             if unknown:
