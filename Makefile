@@ -50,6 +50,7 @@ bench: deps
 	@$(RUN) python bench/bench_drake.py
 	@$(RUN) python bench/bench_validate.py
 	@$(RUN) python bench/bench_swarm.py
+	@$(RUN) python bench/bench_dask.py
 
 clean:
 	rm -rf build build.log

@@ -121,7 +121,7 @@ def bench_ga(workers: int, trials: int, generations: int, population: int) -> di
                           base=make_config(task.defaults, source="bench"))
     with make_executor(workers) as executor:
         engine = Engine(task, config, seed=1, executor=executor)
-        executor.map(engine.breeder, [Job(0, i) for i in range(2 * workers)])  # start workers, warm caches
+        executor.map(engine.breeder, [Job(0, i) for i in range(2 * executor.workers)])  # start workers, warm caches
         start, cpu = time.perf_counter(), time.process_time()
         state = engine.initial_state()
         while not state.finished:

@@ -24,7 +24,7 @@ from fsa_evolve.draw import describe_params, render, to_dot
 from fsa_evolve.engine import Engine, RunResult
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.evaluation import TrialBatch, spans, summarise
-from fsa_evolve.executors import collect, make_executor
+from fsa_evolve.executors import collect, make_executor, parse_workers
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
 from fsa_evolve.swarm import cli as swarm_cli
 from fsa_evolve.tasks import Task, get_task, task_names
@@ -52,6 +52,19 @@ def _whole_number(minimum: int, meaning: str):
 
 
 _positive = _whole_number(1, "below 1")
+
+
+def _workers(text: str) -> int | str:
+    try:
+        return parse_workers(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _add_workers(p: argparse.ArgumentParser, what: str = "evaluation processes") -> None:
+    p.add_argument("--workers", type=_workers, default=1,
+                   help=f"{what}; default 1; local:N for a Dask LocalCluster of N workers")
+    p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the jobs on this Dask cluster instead")
 _seed = _whole_number(0, "negative; seeds are 0 or more")
 
 
@@ -66,7 +79,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--generations", type=_positive, help="generation cap")
     p.add_argument("--population", type=_positive, help="individuals per generation")
     p.add_argument("--trials", type=_positive, help="scenarios per evaluation")
-    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+    _add_workers(p)
     p.add_argument("--config", help="YAML file of evolution settings (see config/)")
     p.add_argument("--out", help="run directory; default a new runs/<task>-s<seed>-NNN")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
@@ -79,7 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=_positive, default=200, help="scenarios; default 200")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
-    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+    _add_workers(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("show", help="print or draw an FSA file")
@@ -99,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
-    p.add_argument("--workers", type=_positive, default=1, help="simulation processes; default 1")
+    _add_workers(p, "simulation processes")
     p.add_argument("--record", metavar="DIR", help="save PNG strips of the Drake simulations of the first trials")
     p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
                    help="how many trials --record draws; default 1")
@@ -112,7 +125,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--drake", type=_whole_number(0, "negative"), default=0, metavar="N",
                    help="also validate each best FSA on N Drake scenarios; default 0 (use validation.json if any)")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the test scenarios; default 1")
-    p.add_argument("--workers", type=_positive, default=1, help="evaluation processes; default 1")
+    _add_workers(p)
 
     p = sub.add_parser("reachability", help="build the PR2 reachability map with Drake IK")
     p.add_argument("--out", required=True, help="map file to write (.npz)")
@@ -120,7 +133,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=_positive, default=1, help="IK processes; default 1")
     p.add_argument("--check", type=_whole_number(0, "negative"), default=300, metavar="N",
                    help="held-out points to compare with direct IK afterwards; default 300, 0 skips")
-    swarm_cli.add_parsers(sub, _positive, _seed)
+    swarm_cli.add_parsers(sub, _positive, _seed, _add_workers)
     return parser
 
 
@@ -212,7 +225,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ProgressReporter, \
         StatisticsReporter
 
-    with make_executor(args.workers) as executor:
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         engine = Engine(task, config, seed=args.seed, executor=executor)
         state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
         write_atomic(out / "run.json", json.dumps(engine.identity, indent=2) + "\n")
@@ -285,8 +298,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
     batch = TrialBatch(task.name, fsa, args.seed, budget)
-    with make_executor(args.workers) as executor:
-        summary = summarise(collect(executor.map(batch, spans(args.trials, args.workers * 4))))
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
+        summary = summarise(collect(executor.map(batch, spans(args.trials, executor.workers * 4))))
     summary = {"fsa": args.fsa, "task": task.name, "seed": args.seed, "budget": budget, **summary}
     if args.json:
         print(json.dumps(summary))
@@ -347,7 +360,7 @@ def cmd_reachability(args: argparse.Namespace) -> int:
 
     from fsa_evolve.drake.reachability import build_map, check_map
 
-    with make_executor(args.workers) as executor:
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         started = time.perf_counter()
         with tqdm(desc="reachability", unit="row", file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
             def progress(done: int, total: int) -> None:
@@ -383,7 +396,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         Path(args.record).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm
 
-    with make_executor(args.workers) as executor, \
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor, \
             tqdm(desc="validate", unit="trial", total=args.trials, file=sys.stderr,
                  disable=not sys.stderr.isatty()) as bar:
         def progress(done: int, total: int) -> None:
@@ -399,7 +412,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         return 0
     n = report["trials"]
     print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}), "
-          f"{report['wall_seconds']:.0f} s on {args.workers} worker(s):")
+          f"{report['wall_seconds']:.0f} s on {report['workers']} worker(s):")
     for label, prefix in (("drake", ""), ("symbolic", "symbolic_")):
         low, high = report[f"{prefix}success_rate_ci95"]
         outcomes = ", ".join(f"{k} {v}" for k, v in report[f"{prefix}outcomes"].items())
@@ -422,7 +435,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from fsa_evolve.report import make_report
 
-    with make_executor(args.workers) as executor:
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         report = make_report(args.runs, args.out, trials=args.trials, seed=args.seed, executor=executor,
                              drake_trials=args.drake,
                              progress=lambda run: print(f"  tested {run}", file=sys.stderr))

@@ -1,7 +1,8 @@
-"""Executors: the one ``map`` through which every evaluation passes (serial, process pool).
+"""Executors: the one ``map`` through which every evaluation passes (serial, process pool, Dask).
 
 ``map(fn, items)`` returns results in the order of ``items``; ``fn`` and items must pickle.
-A distributed executor plugs in behind the same two methods. The pool starts workers with
+Every job carries its own seed stream, fixed before dispatch, so which worker runs it (or
+runs it again after another worker died) never changes a result. The pool starts workers with
 ``forkserver`` (no fork of a threaded parent), so a script of your own that makes one needs
 the ``if __name__ == "__main__":`` guard; the ``fsa-evolve`` command has it.
 """
@@ -73,8 +74,76 @@ class ProcessPoolExecutor:
         self.close()
 
 
-def make_executor(workers: int | str) -> SerialExecutor | ProcessPoolExecutor:
-    """``1`` is serial; ``N > 1`` a local process pool."""
+class DaskExecutor:
+    """Jobs on Dask distributed: an existing cluster (``address``, e.g. tcp://HOST:8786) or a
+    LocalCluster of ``local_workers`` single-threaded worker processes. A worker that dies has
+    its jobs run again elsewhere (Dask's own bookkeeping), so nothing is lost or counted twice."""
+
+    def __init__(self, address: str | None = None, local_workers: int | None = None, timeout: float = 10) -> None:
+        import dask
+        from distributed import Client, LocalCluster
+
+        dask.config.set({"distributed.scheduler.allowed-failures": 10})
+        self.cluster = None
+        try:
+            if address:
+                self.client = Client(address, timeout=timeout)
+            else:
+                self.cluster = LocalCluster(n_workers=local_workers or 1, threads_per_worker=1, processes=True,
+                                            dashboard_address=None, silence_logs=50)
+                self.client = Client(self.cluster, timeout=timeout)
+        except (OSError, TimeoutError) as exc:
+            raise InputError("--scheduler", f"cannot reach the Dask scheduler at {address}: {exc}") from None
+        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})))
+
+    def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
+        """Jobs go out in chunks (as the pool's ``chunksize``): Dask costs milliseconds per task."""
+        items = list(items)
+        size = max(1, len(items) // (self.workers * 4))
+        chunks = [items[k:k + size] for k in range(0, len(items), size)]
+        futures = self.client.map(_Chunk(fn), chunks, pure=False)
+        return [r for part in self.client.gather(futures) for r in part]
+
+    def close(self) -> None:
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+    def __enter__(self) -> "DaskExecutor":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class _Chunk:
+    def __init__(self, fn: Callable) -> None:
+        self.fn = fn
+
+    def __call__(self, items: list) -> list:
+        return [self.fn(x) for x in items]
+
+
+def parse_workers(text: str) -> int | str:
+    """``--workers``: a number of local processes, or ``local:N`` for a Dask LocalCluster."""
+    if text.startswith("local:"):
+        count = text[len("local:"):]
+        if not count.isdigit() or int(count) < 1:
+            raise ValueError(f"{text!r}: local:N needs N of 1 or more")
+        return text
+    if not text.isdigit() or int(text) < 1:
+        raise ValueError(f"{text!r} is not a number of workers (1 or more) or local:N")
+    return int(text)
+
+
+def make_executor(workers: int | str, scheduler: str | None = None
+                  ) -> SerialExecutor | ProcessPoolExecutor | DaskExecutor:
+    """``1`` is serial; ``N > 1`` a local process pool; ``local:N`` a Dask LocalCluster;
+    ``scheduler`` (tcp://HOST:PORT) an existing Dask cluster."""
+    if scheduler:
+        return DaskExecutor(address=scheduler)
+    if isinstance(workers, str) and workers.startswith("local:"):
+        return DaskExecutor(local_workers=int(workers[len("local:"):]))
     try:
         count = int(workers)
     except (TypeError, ValueError):

@@ -22,7 +22,8 @@ SWARM_CONFIG = Path(__file__).resolve().parents[3] / "config" / "swarm"
 DEFAULT_START = SWARM_CONFIG / "collision_avoidance.yaml"
 
 
-def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Callable) -> None:
+def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Callable,
+                add_workers: Callable[..., None]) -> None:
     p = sub.add_parser("swarm", help="on-line, on-board evolution of Moore automata in a simulated Jasmine swarm")
     p.add_argument("--robots", type=positive, default=20, help="robots; default 20 (the arena grows beyond 20)")
     p.add_argument("--minutes", type=_minutes, default=25.0, help="length of each run; default 25")
@@ -39,7 +40,7 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
                    "connectors; about 1 %% of them come apart each tick); default 0, off")
     p.add_argument("--dead-sensors", type=_rate, default=0.0, metavar="Q",
                    help="hardware anomaly: each IR sensor of each robot reads 0 forever with probability Q; default 0")
-    p.add_argument("--workers", type=positive, default=1, help="processes; default 1")
+    add_workers(p, "processes")
     p.add_argument("--out", help="folder for swarm.json, series.npz and the PNG figures")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -50,7 +51,7 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
     p.add_argument("--robots", type=positive, default=20, help="robots per evaluation; default 20")
     p.add_argument("--seed", type=seed, default=1, help="the one seed of the run; default 1")
     p.add_argument("--start", metavar="PHENOME", help="automaton the first generation is mutated from")
-    p.add_argument("--workers", type=positive, default=1, help="processes; default 1")
+    add_workers(p, "processes")
     p.add_argument("--out", required=True, help="folder for best.bin, best.yaml, history.json, fitness.png")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -173,10 +174,10 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     start = _start(args.start)
     config = _swarm_config(args)
     out = Path(args.out) if args.out else None
-    with make_executor(args.workers) as executor, \
+    with make_executor(args.workers, args.scheduler) as executor, \
             tqdm(desc="swarm", unit="run", total=args.runs, file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
         exp = run_experiment(start, config, seed=args.seed, runs=args.runs, executor=executor,
-                             progress=lambda done, total: bar.update(done - bar.n), batch=max(2, 2 * args.workers))
+                             progress=lambda done, total: bar.update(done - bar.n), batch=max(2, 2 * executor.workers))
     summary = exp.summary()
     if out is not None:
         write_experiment(exp, out, start)
@@ -207,7 +208,7 @@ def cmd_swarm_offline(args: argparse.Namespace) -> int:
     start = _start(args.start)
     swarm = _swarm_config(args)
     config = OfflineConfig(population=args.population, generations=args.generations)
-    with make_executor(args.workers) as executor, \
+    with make_executor(args.workers, args.scheduler) as executor, \
             tqdm(desc="swarm-offline", unit="gen", total=args.generations, file=sys.stderr,
                  disable=not sys.stderr.isatty()) as bar:
         result = evolve_offline(start, config, swarm, seed=args.seed, executor=executor,
