@@ -67,3 +67,32 @@ def test_the_command_line_runs_on_a_local_dask_cluster(tmp_path):
     strip = ("seconds_per_run",)
     assert {k: v for k, v in json.loads(done.stdout).items() if k not in strip} == \
         {k: v for k, v in json.loads(again.stdout).items() if k not in strip}
+
+
+def test_evolve_runs_on_an_existing_cluster_given_by_its_scheduler_address(tmp_path):
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from rosutil import free_port, stop_group
+
+    port = free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    dask = Path(sys.executable).with_name("dask")
+    scheduler = subprocess.Popen([str(dask), "scheduler", "--host", "127.0.0.1", "--port", str(port),
+                                  "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                 start_new_session=True)
+    worker = subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--nworkers", "2", "--no-dashboard"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
+                              cwd=tmp_path)
+    try:
+        time.sleep(1)
+        a, b = tmp_path / "cluster", tmp_path / "serial"
+        cli("evolve", "--task", "grasp", "--generations", "3", "--population", "20", "--scheduler", address,
+            "--out", str(a), check=True, timeout=180)
+        cli("evolve", "--task", "grasp", "--generations", "3", "--population", "20", "--out", str(b), check=True)
+        assert (a / "best.yaml").read_text() == (b / "best.yaml").read_text()
+    finally:
+        stop_group(worker)
+        stop_group(scheduler)
