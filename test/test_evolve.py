@@ -184,7 +184,7 @@ def test_without_out_each_run_gets_a_new_directory(tmp_path) -> None:
 @pytest.mark.parametrize("args, fragments", [
     (["evolve", "--population", "0"], ["--population", "below 1"]),
     (["evolve", "--seed", "-3"], ["--seed", "negative"]),
-    (["evolve", "--workers", "many"], ["--workers", "'many' is not a whole number"]),
+    (["evolve", "--workers", "many"], ["--workers", "'many' is not a number of workers"]),
     (["evolve", "--task", "juggle"], ["--task", "unknown task 'juggle'; tasks: grasp"]),
     (["evolve", "--resume"], ["--resume", "--out"]),
     (["evolve", "--population", "2", "--generations", "1"], ["elitism 2 must be below population 2"]),
