@@ -1,40 +1,45 @@
 format: fsa_evolve/skill_fsa
 version: 1
 task: stack
-start: fsa_reach_1
+start: grasp_1
 outcomes: [succeeded, failed]
 states:
-  fsa_reach_1:
-    skill: fsa:reach.yaml
-    params: []
-    transitions: {failed: place_1, succeeded: detect_1, timeout: fsa_reach_2}
-  place_1:
-    skill: place
-    params: []
-    transitions: {failed: fsa_reach_2, succeeded: succeeded}
-  detect_1:
-    skill: detect
-    params: []
-    transitions: {failed: fsa_reach_2, succeeded: grasp_1}
-  fsa_reach_2:
-    skill: fsa:reach.yaml
-    params: []
-    transitions: {failed: fsa_reach_2, succeeded: detect_1, timeout: place_1}
   grasp_1:
     skill: grasp
     params: []
-    transitions: {failed: nn_move_1, succeeded: nn_move_1}
+    transitions: {failed: fsa_reach_1, succeeded: fsa_reach_1}
+  fsa_reach_1:
+    skill: fsa:reach.yaml
+    params: []
+    transitions: {failed: detect_1, succeeded: detect_2, timeout: place_1}
+  detect_1:
+    skill: detect
+    params: []
+    transitions: {failed: detect_1, succeeded: fsa_reach_1}
+  detect_2:
+    skill: detect
+    params: []
+    transitions: {failed: grasp_2, succeeded: nn_move_1}
+  place_1:
+    skill: place
+    params: []
+    transitions: {failed: grasp_1, succeeded: succeeded}
+  grasp_2:
+    skill: grasp
+    params: []
+    transitions: {failed: grasp_1, succeeded: grasp_1}
   nn_move_1:
     skill: nn_move
-    params: [0.5603232080315528, 0.3908283539219092, 0.39824869068212587, 0.4767006508487619, 0.33107145405065064,
-      0.39938055415521656, 0.6789852404146108, 0.687833378347079, 0.7551971994032477, 0.4354409154910253,
-      0.43555375613082065, 0.5038919750384397, 0.5212863126378731, 0.5155468863758533, 0.5151099722283231,
-      0.4279649252039964, 0.4657791824270536, 0.4559326824904908, 0.6085783333659206, 0.45087885428409225,
-      0.6734860080429554, 0.5568685604871754, 0.4857259459016096, 0.38682154653848044, 0.4353457676760614,
-      0.42531922715931264, 0.3835641185392743, 0.48194348009907484, 0.27575034658928266, 0.30624508551868485,
-      0.373642517820083, 0.4899095773553425, 0.5361678632931202, 0.41036044055544996, 0.43179496401717116,
-      0.5717048320209916, 0.6469116531277493, 0.46457840138135703, 0.46582244163763686, 0.5013699133779357]
-    transitions: {collided: nn_move_1, failed: grasp_1, succeeded: fsa_reach_1}
-provenance: {package_version: 0.1.0, task: stack, seed: 3, generation: 76, fitness: 0.008, final: true,
-  stop_reason: target, confirmed_success_rate: 0.96, confirmed_trials: 100, renamed_from: 'state names
-    of the run''s best.yaml (fsa:reach.yaml_k -> fsa_reach_k)'}
+    params: [0.5402920381525438, 0.3844761663531966, 0.4695941843361283, 0.5787847324521518, 0.40838576947956073,
+      0.43921830406732637, 0.6801727114896309, 0.5731224888882109, 0.6228803457413395, 0.4247867138075341,
+      0.39586121181065453, 0.6606086841184796, 0.5039396297642961, 0.4052183185894395, 0.4109453876465125,
+      0.7409980189052889, 0.43101013680154526, 0.5051411902815801, 0.45702302756017943, 0.6206853341936657,
+      0.34266975768547225, 0.5368286817769207, 0.49702658483513934, 0.4903919696833831, 0.6554886643934459,
+      0.34973539383612673, 0.4748005410668701, 0.5390512556736738, 0.5543957642371615, 0.5069756107836305,
+      0.36852530001884837, 0.6740425436523997, 0.5297392977853661, 0.683165391035376, 0.4099353220992886,
+      0.3630557062416097, 0.4800628253690832, 0.4772254343432366, 0.47389315923041, 0.3543458198238507]
+    transitions: {collided: grasp_1, failed: nn_move_1, succeeded: grasp_2}
+provenance: {package_version: 0.1.0, task: stack, seed: 2, generation: 127, fitness: 0.0105, final: true,
+  stop_reason: target, confirmed_success_rate: 0.99, confirmed_trials: 100,
+  settings: 'config/stack.yaml (20 trials per evaluation, stall 150)', symbolic_success_395: 0.987,
+  drake_success_50: 0.82}
