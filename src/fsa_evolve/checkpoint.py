@@ -94,10 +94,12 @@ def load_checkpoint(
     if not isinstance(payload, dict) or document.get("sha256") != _digest(payload):
         raise InputError(source, "corrupt checkpoint: its checksum does not match its content")
     if payload.get("run") != run:
-        theirs = payload.get("run") or {}
+        theirs = payload.get("run")
+        if not isinstance(theirs, dict):
+            raise InputError(source, "malformed checkpoint: 'run' is not a mapping of the run's identity")
         diff = sorted(k for k in set(theirs) | set(run) if theirs.get(k) != run.get(k))
-        if "config" in diff:
-            a, b = theirs.get("config") or {}, run.get("config") or {}
+        a, b = theirs.get("config"), run.get("config")
+        if "config" in diff and isinstance(a, dict) and isinstance(b, dict):
             diff = [k for k in diff if k != "config"] + sorted(
                 f"config.{k}" for k in set(a) | set(b) if a.get(k) != b.get(k))
         raise InputError(source, "the checkpoint belongs to a different run (differs in "
