@@ -102,6 +102,34 @@ def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endles
     assert outputs(out) == outputs(reference_run)
 
 
+@pytest.mark.slow
+def test_twenty_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_path, endless_config,
+                                                                          reference_run) -> None:
+    """SIGKILL 20 times in a row at random moments (during start-up, mid-generation, mid-write),
+    resuming in between: the checkpoint is always whole and the end is the uninterrupted run's."""
+    import numpy as np
+
+    out = tmp_path / "run"
+    delays = np.random.default_rng(20).uniform(0.3, 2.5, size=20)
+    generations = []
+    for k, delay in enumerate(delays):
+        proc = _start(out, endless_config, *(("--resume",) if (out / "checkpoint.json").exists() else ()))
+        try:
+            time.sleep(float(delay))
+            finished = proc.poll() is not None
+            if not finished:
+                os.killpg(proc.pid, signal.SIGKILL)
+        finally:
+            proc.wait(timeout=30)
+        assert finished or proc.returncode == -signal.SIGKILL
+        if (out / "checkpoint.json").exists():
+            generations.append(json.loads((out / "checkpoint.json").read_text())["payload"]["generation"])
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
+        check=True)
+    assert outputs(out) == outputs(reference_run)
+    assert generations == sorted(generations) and len(set(generations)) > 3  # the kills hit many generations
+
+
 def test_ctrl_c_keeps_the_checkpoint_and_says_how_to_resume(tmp_path, endless_config, reference_run) -> None:
     out = tmp_path / "run"
     proc = _start(out, endless_config)
