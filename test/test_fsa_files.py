@@ -157,3 +157,21 @@ def test_a_corrupted_file_is_refused_with_an_input_error_or_still_valid(tmp_path
         assert str(exc).startswith(str(path)) and "\n" not in str(exc)
     else:
         assert fsa.states  # a corruption that still parses must still be a valid FSA
+
+
+def test_pathological_fsa_files_are_bounded(tmp_path: Path) -> None:
+    """Thousands of states: refused with the limit; an endless loop: stops at the step budget."""
+    states = "\n".join(f"  s{k}:\n    skill: detect\n    params: []\n    transitions: {{succeeded: s{k + 1}, "
+                       f"failed: failed}}" for k in range(1500))
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: grasp\nstart: s0\n"
+                    f"outcomes: [succeeded, failed]\nstates:\n{states}\n")
+    assert_one_line_error(cli("evaluate", str(huge), "--trials", "2"), str(huge), "1500 states", "at most 1000")
+    loop = tmp_path / "loop.yaml"
+    loop.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: grasp\nstart: a\noutcomes: [succeeded, failed]\n"
+                    "states:\n  a:\n    skill: detect\n    params: []\n    transitions: {succeeded: a, failed: a}\n")
+    done = cli("evaluate", str(loop), "--trials", "3", "--budget", "25", "--json", check=True)
+    import json
+
+    report = json.loads(done.stdout)
+    assert report["outcomes"] == {"timeout": 3} and report["mean_steps"] == 25

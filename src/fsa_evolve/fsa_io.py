@@ -22,6 +22,7 @@ from fsa_evolve.inputs import read_yaml
 FORMAT = "fsa_evolve/skill_fsa"
 VERSION = 1
 _TOP_KEYS = ("format", "version", "task", "start", "outcomes", "states", "provenance")
+MAX_FILE_STATES = 1000  # far beyond any evolved FSA (the GA caps at max_states); bounds a pathological file
 _STATE_KEYS = ("skill", "params", "transitions")
 
 
@@ -82,6 +83,8 @@ def parse_fsa(data: dict[str, Any], specs: Mapping[str, SkillSpec], *, source: s
     raw_states = data.get("states")
     if not isinstance(raw_states, dict) or not raw_states:
         raise InputError(source, "a mapping of state names to {skill, params, transitions}", "states")
+    if len(raw_states) > MAX_FILE_STATES:
+        raise InputError(source, f"{len(raw_states)} states; an FSA file may have at most {MAX_FILE_STATES}", "states")
     states = []
     for name, body in raw_states.items():
         where = f"states.{name}"
