@@ -85,6 +85,15 @@ def test_a_skill_server_killed_mid_run_aborts_the_run_with_a_reason(tmp_path: Pa
     seen = json.loads([ln for ln in out.splitlines() if ln.startswith("{")][-1])
     assert seen["state"] == "ABORTED" and seen["outcome"] == "aborted", seen
     assert "did not finish within 3 s" in seen["reason"]
+    assert seen["goals_after_result"] == 0
+
+
+def test_a_skill_that_takes_too_long_ends_the_run_aborted_and_no_goal_follows(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "executive.py", "_skill_timeout:=2"), \
+            node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=4"):
+        slow = check(env, "run", str(REACH))
+    assert slow["outcome"] == "aborted" and "did not finish within 2 s" in slow["reason"], slow
+    assert slow["goals"] == 1 and slow["goals_after_result"] == 0, slow
 
 
 def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -> None:
@@ -113,8 +122,8 @@ def test_a_bad_fsa_file_and_an_unserved_skill_are_one_line_errors_before_anythin
         assert len(done.stderr.strip().splitlines()) == 1
         done = _run_once(env, fly)
         assert done.returncode == 2 and "unknown skill 'fly'" in done.stderr, done.stderr
-        assert "skills served now: approach, check_reachable, detect, grasp, move_base, nn_move, open_gripper, place, " \
-               "push, select" in done.stderr
+        served = "approach, check_reachable, detect, grasp, move_base, nn_move, open_gripper, place, push, select"
+        assert f"skills served now: {served}" in done.stderr
     with roscore(tmp_path / "ros2") as env, node(env, "skill_server.py", "_task:=reach", "_skills:=[detect, nn_move]"):
         done = _run_once(env, REACH)  # push is not served
         assert done.returncode == 2 and "unknown skill 'push'" in done.stderr, done.stderr

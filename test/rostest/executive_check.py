@@ -14,7 +14,10 @@ import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus
 
-from fsa_evolve.msg import ExecutiveStatus, FsaStructure, FsaTransition, RunFsaAction, RunFsaGoal
+from fsa_evolve.msg import ExecutiveStatus, FsaStructure, FsaTransition, RunFsaAction, RunFsaGoal, SkillActionGoal
+
+SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp", "place",
+          "open_gripper")
 
 
 def main():
@@ -25,6 +28,9 @@ def main():
     rospy.Subscriber("/executive/status", ExecutiveStatus, statuses.append)
     rospy.Subscriber("/executive/transitions", FsaTransition, transitions.append)
     rospy.Subscriber("/executive/structure", FsaStructure, structures.append)
+    goals = []
+    for name in SKILLS:
+        rospy.Subscriber(f"/skills/{name}/goal", SkillActionGoal, lambda m: goals.append(time.monotonic()))
     client = actionlib.SimpleActionClient("/executive/run", RunFsaAction)
     if not client.wait_for_server(rospy.Duration(20)):
         print(json.dumps({"error": "no executive"}))
@@ -44,14 +50,16 @@ def main():
                         "steps": client.get_result().steps, "cancel_seconds": time.monotonic() - t0}
     client.send_goal(RunFsaGoal(fsa_path=path))
     finished = client.wait_for_result(rospy.Duration(timeout))
+    ended = time.monotonic()
     result = client.get_result()
-    time.sleep(0.5)
+    time.sleep(1.5)
     out.update({"finished": finished, "state": GoalStatus.to_string(client.get_state()),
                 "outcome": result.outcome if result else None, "steps": result.steps if result else None,
                 "reason": result.reason if result else None, "trace": list(result.trace) if result else [],
                 "transitions": len(transitions), "statuses": len(statuses),
                 "last_status": {"running": statuses[-1].running, "outcome": statuses[-1].outcome} if statuses else None,
-                "structure_states": len(structures[-1].states) if structures else 0})
+                "structure_states": len(structures[-1].states) if structures else 0,
+                "goals": len(goals), "goals_after_result": sum(t > ended for t in goals)})
     print(json.dumps(out))
 
 

@@ -149,11 +149,11 @@ class Executive:
             time.sleep(0.1)
 
     def _client(self, name: str) -> actionlib.SimpleActionClient:
+        """The skill's client, connected now (a server may have been restarted since the last run)."""
         if name not in self.clients:
-            client = actionlib.SimpleActionClient(f"/skills/{name}", SkillAction)
-            if not client.wait_for_server(rospy.Duration(self.connect_timeout)):
-                raise InputError(f"/skills/{name}", f"no skill server answers within {self.connect_timeout:g} s")
-            self.clients[name] = client
+            self.clients[name] = actionlib.SimpleActionClient(f"/skills/{name}", SkillAction)
+        if not self.clients[name].wait_for_server(rospy.Duration(self.connect_timeout)):
+            raise InputError(f"/skills/{name}", f"no skill server answers within {self.connect_timeout:g} s")
         return self.clients[name]
 
     def _structure(self, plan: Plan) -> FsaStructure:
