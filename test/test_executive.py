@@ -180,3 +180,15 @@ def test_the_pr2_backend_drives_the_base_through_move_base_and_says_what_is_not_
     assert seen["trace"] == ["forward_1:succeeded", "back_1:failed"], seen
     assert seen["outcome"] == "aborted" and "skill 'detect' is not configured on the pr2 backend" in seen["reason"]
     assert "base_link -0.300 0.000" in goals
+
+
+def test_robot_launch_runs_an_fsa_loaded_onto_the_parameter_server(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
+        subprocess.run(["rosparam", "load", str(REACH), "/executive/fsa"], env=env, check=True, timeout=30)
+        launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch"], env=env, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL, start_new_session=True)
+        try:
+            seen = check(env, "run", "")  # an empty fsa_path: the executive's ~fsa parameter
+        finally:
+            stop_group(launch)
+    assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen

@@ -35,11 +35,13 @@ def test_the_bridge_relays_robots_uploads_and_survives_a_dropped_line(tmp_path: 
             SimulatedStation(tty, {1: HAND, 2: HAND}, seed=3, period=0.05, corrupt=0.1,
                              fixed={2: list(PATTERN)}) as station:
         bridge = subprocess.Popen(["rosrun", "fsa_evolve", "jasmine_bridge.py", f"_port:={tty}",
-                                   "_reconnect_period:=0.2", f"_record_dir:={record}"], env=env,
+                                   "_reconnect_period:=0.2", f"_record_dir:={record}", f"_shadow:={DEFAULT_START}"],
+                                  env=env,
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, start_new_session=True)
         try:
             _check("connected", env)
             assert station.firmware[1].phenome == OTHER
+            _check("shadow", env)
             station.disconnect()
             _check("down", env)
             station.reconnect()

@@ -10,7 +10,7 @@ import time
 
 import rospy
 
-from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors
+from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
 from fsa_evolve.srv import UploadPhenome
 
 
@@ -33,6 +33,8 @@ def main():
     rospy.Subscriber("/jasmine/1/fitness", JasmineFitness, fitness.append)
     rospy.Subscriber("/jasmine/1/phenome", JasminePhenome, lambda m: phenomes.append(bytes(m.data)))
     rospy.Subscriber("/jasmine_bridge/status", JasmineBridgeStatus, status.append)
+    shadow = []
+    rospy.Subscriber("/jasmine/2/shadow", JasmineShadow, shadow.append)
     rospy.wait_for_service("/jasmine_bridge/upload", timeout=20)
     upload = rospy.ServiceProxy("/jasmine_bridge/upload", UploadPhenome)
     if phase in ("connected", "back"):
@@ -47,6 +49,11 @@ def main():
         assert not bad.installed and "byte 5" in bad.reason, bad.reason
         wait(lambda: status and status[-1].frames_bad_crc + status[-1].frames_truncated > 0, 15,
              "the bridge counting corrupted frames")
+    if phase == "shadow":  # robot 2 always reads 1..6: the start automaton cruises (state 1, MOVE)
+        wait(lambda: len(shadow) >= 10, 20, "shadow messages for robot 2")
+        assert all((m.state, m.instruction, m.param) == (1, 2, 200) for m in shadow), shadow[:3]
+        for a, b in zip(shadow, shadow[1:]):
+            assert b.fitness in (a.fitness + 2, int((a.fitness + 2) / 2)), (a.fitness, b.fitness)
     if phase == "down":
         wait(lambda: status and not status[-1].connected, 15, "status: not connected")
         t0 = time.monotonic()

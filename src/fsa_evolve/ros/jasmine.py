@@ -5,7 +5,11 @@ Per robot N: ``/jasmine/N/sensors`` (JasmineSensors), ``/jasmine/N/fitness`` (Ja
 phenome on a robot (the paper's copy of an evolved solution to the real robots); ``~status``
 (JasmineBridgeStatus) says whether the line is up and how many frames were dropped. With
 ``~record_dir`` each robot's sensor rows are appended to ``robot-N.csv`` there, the input of
-``fsa-evolve phenome run --sensors`` and of simulations fed with real sensor data.
+``fsa-evolve phenome run --sensors`` and of simulations fed with real sensor data. With
+``~shadow`` (a phenome file) the bridge runs that automaton on every robot's live sensor
+stream and publishes ``/jasmine/N/shadow`` (JasmineShadow: its state, the instruction it would
+perform, the fitness it would score): the paper's proposal of feeding real sensor data into
+the evaluation of automata in simulation (open loop: the real robot's own automaton moves it).
 
 Parameters: ``~port`` (required), ``~baud`` (115200), ``~reconnect_period`` (1 s),
 ``~upload_timeout`` (5 s), ``~status_period`` (0.5 s), ``~record_dir`` (off). A line that goes
@@ -28,10 +32,35 @@ import serial
 from std_msgs.msg import Header
 
 from fsa_evolve.errors import InputError
-from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors
+from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
 from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
-from fsa_evolve.swarm.phenome import decode
+from fsa_evolve.swarm.automaton import Instruction, MooreAutomaton, compile_automaton
+from fsa_evolve.swarm.phenome import decode, read_phenome
 from fsa_evolve.swarm.wire import AckStatus, Frame, FrameParser, FrameType, parse_ack, parse_fitness, upload_frames
+
+
+class ShadowEvaluator:
+    """One automaton per robot driven by that robot's real sensor readings, scored as
+    CalcFitness_CollAvoid would score it (halved once each 30 s of wall time)."""
+
+    def __init__(self, automaton: MooreAutomaton) -> None:
+        self.automaton = automaton
+        self.compiled = compile_automaton(automaton)
+        self.state: dict[int, int] = {}
+        self.fitness: dict[int, int] = {}
+        self.since: dict[int, float] = {}
+
+    def step(self, robot: int, sensors: list[int], now: float) -> tuple[int, int, int, int]:
+        q = self.state.get(robot, 0)
+        instruction, param = self.compiled.instructions[q], self.compiled.params[q]
+        f = self.fitness.get(robot, 0) + 2 - (instruction != Instruction.MOVE) - (max(sensors) > 100)
+        start = self.since.setdefault(robot, now)
+        if now - start >= 30.0:
+            f = int(f / 2)
+            self.since[robot] = now
+        self.fitness[robot] = f
+        self.state[robot] = self.compiled.step[q](sensors)
+        return self.automaton.states[q].id, instruction, param, f
 
 
 class JasmineBridge:
@@ -45,6 +74,8 @@ class JasmineBridge:
         self.status_period = float(get_param("~status_period", 0.5))
         record = str(get_param("~record_dir", ""))
         self.record_dir = Path(record) if record else None
+        shadow = str(get_param("~shadow", ""))
+        self.shadow = ShadowEvaluator(read_phenome(shadow)) if shadow else None
         self.parser = FrameParser()
         self.port: serial.Serial | None = None
         self.reconnects = 0
@@ -125,6 +156,10 @@ class JasmineBridge:
         if frame.type == FrameType.SENSORS and len(payload) == 6:
             self._publisher(robot, "sensors", JasmineSensors).publish(
                 JasmineSensors(header=header, robot=robot, values=payload))
+            if self.shadow is not None:
+                state, instruction, param, fitness = self.shadow.step(robot, list(payload), time.monotonic())
+                self._publisher(robot, "shadow", JasmineShadow).publish(JasmineShadow(
+                    header=header, robot=robot, state=state, instruction=instruction, param=param, fitness=fitness))
             if self.record_dir is not None:
                 self.record_dir.mkdir(parents=True, exist_ok=True)
                 with open(self.record_dir / f"robot-{robot}.csv", "a") as handle:
