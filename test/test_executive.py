@@ -96,6 +96,16 @@ def test_a_skill_that_takes_too_long_ends_the_run_aborted_and_no_goal_follows(tm
     assert slow["goals"] == 1 and slow["goals_after_result"] == 0, slow
 
 
+def test_after_a_skill_server_is_replaced_the_next_run_succeeds(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "executive.py", "_skill_timeout:=2"):
+        with node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=4"):
+            slow = check(env, "run", str(REACH))
+        with node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
+            again = check(env, "run", str(REACH))
+    assert slow["outcome"] == "aborted", slow
+    assert again["outcome"] == "succeeded" and again["goals"] == again["steps"], again
+
+
 def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack", "_seed:=4"), \
             node(env, "executive.py"):

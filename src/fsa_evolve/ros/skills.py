@@ -182,7 +182,10 @@ class SkillNotConfigured(FsaEvolveError):
 
 
 def main() -> int:
-    rospy.init_node("skill_server")
+    # A unique name unless a launch file gives one: the executive's rospy keeps a dead
+    # server's connections by node name, so a server restarted under the same name is never
+    # heard again by a running executive (a rospy limitation; see the README).
+    rospy.init_node("skill_server", anonymous=True)
     try:
         server = SkillServer(rospy.get_param)
     except FsaEvolveError as exc:
