@@ -116,12 +116,11 @@ def test_twenty_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_p
         proc = _start(out, endless_config, *(("--resume",) if (out / "checkpoint.json").exists() else ()))
         try:
             time.sleep(float(delay))
-            finished = proc.poll() is not None
-            if not finished:
+            if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
         finally:
             proc.wait(timeout=30)
-        assert finished or proc.returncode == -signal.SIGKILL
+        assert proc.returncode in (0, -signal.SIGKILL)  # 0: the run had just ended by itself
         if (out / "checkpoint.json").exists():
             generations.append(json.loads((out / "checkpoint.json").read_text())["payload"]["generation"])
     cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
