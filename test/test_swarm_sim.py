@@ -100,9 +100,9 @@ def test_hooked_robots_stay_together_and_dead_sensors_see_nothing():
     from fsa_evolve.swarm.arena import Arena
 
     blind = Arena(dataclasses.replace(QUIET, dead_sensors=1.0), poses, np.random.default_rng(0))
-    blind._touching()
+    blind.update_contacts()
     seeing = Arena(QUIET, poses, np.random.default_rng(0))
-    seeing._touching()
+    seeing.update_contacts()
     assert blind.sense().max() == 0 and seeing.sense().max() == 255
 
 

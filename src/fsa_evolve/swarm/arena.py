@@ -107,7 +107,7 @@ class Arena:
             y = y + v * np.sin(theta)
             x, y = self._resolve(x, y, xs, ys)
         self.x, self.y, self.theta = x, y, theta
-        self._touching()
+        self.update_contacts()
         return np.hypot(x - x0, y - y0)
 
     def _resolve(self, x: np.ndarray, y: np.ndarray, xs: np.ndarray, ys: np.ndarray
@@ -142,7 +142,9 @@ class Arena:
         cx = np.where(cy != y, xs + slip * (cx - xs), cx)
         return cx, cy
 
-    def _touching(self) -> None:
+    def update_contacts(self) -> None:
+        """Centre distances and contact counts for the current poses (``step`` calls it; call
+        it once after placing bodies by hand)."""
         c = self.c
         r, m = c.body_radius, c.contact_margin
         self.dist = np.hypot(self.x[None, :] - self.x[:, None], self.y[None, :] - self.y[:, None])

@@ -12,7 +12,7 @@ from __future__ import annotations
 import io
 import json
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -164,7 +164,3 @@ def write_experiment(exp: Experiment, out: Path, start: bytes) -> dict[str, Path
                      dump_yaml(decode(p), {"robots_of_run_0": n, "seed": exp.seed, "minutes": exp.config.minutes,
                                            "reduction": exp.config.reduction}))
     return files
-
-
-def with_reduction(config: SwarmConfig, reduction: str) -> SwarmConfig:
-    return replace(config, reduction=reduction)

@@ -21,7 +21,7 @@ mutant from a Generator or lists all of them (``successors``) for the completene
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Iterator, Protocol
 
 import numpy as np
@@ -43,7 +43,7 @@ class MutationConfig:
     k_param: int = 20  # 5: m = rand[-k, k]
     instructions: tuple[int, ...] = INSTRUCTIONS
     constants: tuple[int, int] = (1, 255)  # 4a: range of a new constant operand
-    kinds: tuple[str, ...] = field(default=("1a", "1b", "2a", "2b", "3", "4a", "4b", "4c", "4d", "5"))
+    kinds: tuple[str, ...] = ("1a", "1b", "2a", "2b", "3", "4a", "4b", "4c", "4d", "5")
 
 
 class Chooser(Protocol):

@@ -14,7 +14,7 @@ in clusters).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import lru_cache
 from typing import Any, Callable, Sequence
 
@@ -138,7 +138,8 @@ class _Link:
 @dataclass
 class SwarmRun:
     """What a run leaves: samples every ``sample_period`` (arrays of shape (samples, robots))
-    and end-of-run facts."""
+    and end-of-run facts. ``counts`` are events over the run, except ``instructions_as_idle``:
+    robot-samples (one a second) spent on an instruction outside 1..5."""
 
     config: SwarmConfig
     seed: int
@@ -239,7 +240,13 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
         compiled[i] = compiled_phenome(data)
         q[i] = 0
 
-    def mutate_robot(i: int) -> None:
+    def need_ram(i: int, transient: int, t: float) -> None:
+        peak_ram[i] = max(peak_ram[i], _ram(transient))
+        if peak_ram[i] > config.ram_limit:
+            raise SwarmError(f"robot {i} needed {int(peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
+                             f"a Jasmine has {config.ram_limit} for evolution")
+
+    def mutate_robot(i: int, t: float) -> None:
         a = decode_cached(phenome[i])
         tries = config.plausibility_tries if config.reduction == "plausibility" else 1
         for _ in range(tries):
@@ -248,7 +255,7 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
                 counts["mutations_not_applied"] += 1
                 continue
             data = encode(mutant)
-            peak_ram[i] = max(peak_ram[i], _ram(len(data) + (VIRTUAL_CHECK_RAM if tries > 1 else 0)))
+            need_ram(i, len(data) + (VIRTUAL_CHECK_RAM if tries > 1 else 0), t)
             if config.reduction == "plausibility" and not plausible(mutant):
                 counts["mutations_rejected"] += 1
                 continue
@@ -258,7 +265,7 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
 
     instr = np.array([compiled[i].instructions[0] for i in range(n)])
     param = np.array([compiled[i].params[0] for i in range(n)])
-    arena._touching()
+    arena.update_contacts()
     record(0, instr)
     if 0 in snap_ticks:
         snapshots[snap_ticks[0]] = arena.pose
@@ -307,17 +314,13 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
                     link = _Link(s, r, phenome[s], len(phenome[s]) + config.link_header)
                     link_of[s] = link_of[r] = link
                     links.append(link)
-                    peak_ram[r] = max(peak_ram[r], _ram(len(link.payload)))
+                    need_ram(r, len(link.payload), t)
             # on-board mutation, deferred while a link is open
             for i in np.flatnonzero(next_mutation <= t).tolist():
                 if link_of[i] is not None:
                     continue
                 next_mutation[i] += config.mutation_period
-                mutate_robot(i)
-            if peak_ram.max() > config.ram_limit:
-                i = int(peak_ram.argmax())
-                raise SwarmError(f"robot {i} needed {int(peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
-                                 f"a Jasmine has {config.ram_limit} for evolution")
+                mutate_robot(i, t)
         instr = np.array([c.instructions[s] for c, s in zip(compiled, q)])
         param = np.array([c.params[s] for c, s in zip(compiled, q)])
         if k % every == 0:
@@ -361,6 +364,3 @@ def collision_avoidance(data: bytes, seed: int = 0, starts: int = 3,
     result["passed"] = result["moving"] >= CA_MOVING and result["touching"] <= CA_TOUCHING
     return result
 
-
-def with_overrides(config: SwarmConfig, **changes: Any) -> SwarmConfig:
-    return replace(config, **{k: v for k, v in changes.items() if v is not None})

@@ -180,10 +180,6 @@ def decode(data: bytes, source: str = "phenome", n_sensors: int = N_SENSORS) -> 
 _TOKEN = re.compile(r"\s*(<=|>=|!=|!~|[<>=~()]|true|false|and|or|h\d+|\d+)")
 
 
-def format_condition(c: Condition) -> str:
-    return str(c)
-
-
 def parse_condition(text: str, source: str, where: str, n_sensors: int = N_SENSORS) -> Condition:
     """``true``, ``false``, ``a OP b`` (OP one of < > <= >= = != ~ !~; a, b are h1..hn or 1..255)
     or ``(c and c)``, ``(c or c)``."""

@@ -97,7 +97,7 @@ class SimulatedStation:
         self.phenome_every = phenome_every
         config = ArenaConfig()
         self.arena = Arena(config, random_poses(config, len(robots), self.rng), self.rng)
-        self.arena._touching()
+        self.arena.update_contacts()
         self.state = [0] * len(robots)
         self._running = [r.phenome for r in self.firmware.values()]  # a new phenome restarts in q0
         self.swarm = SwarmConfig()
