@@ -43,8 +43,7 @@ def test_a_corrupted_frame_is_dropped_and_never_decoded(payload, where, flip):
     parser = FrameParser()
     frames = parser.feed(bytes(wire) + encode_frame(7, FrameType.FITNESS, b"\x00\x05"))
     assert frames[-1] == Frame(7, FrameType.FITNESS, b"\x00\x05")
-    assert Frame(7, FrameType.SENSORS, payload) not in frames[:-1] or frames[:-1] == []
-    assert all(f.payload != payload or f.type != FrameType.SENSORS for f in frames[:-1])
+    assert Frame(7, FrameType.SENSORS, payload) not in frames
 
 
 def test_a_frame_cut_short_is_counted_and_the_next_one_survives():

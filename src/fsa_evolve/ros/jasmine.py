@@ -27,6 +27,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
 import rospy
 import serial
 from std_msgs.msg import Header
@@ -34,31 +35,33 @@ from std_msgs.msg import Header
 from fsa_evolve.errors import InputError
 from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
 from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
-from fsa_evolve.swarm.automaton import Instruction, MooreAutomaton, compile_automaton
+from fsa_evolve.swarm.automaton import MooreAutomaton, compile_automaton
+from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
 from fsa_evolve.swarm.phenome import decode, read_phenome
 from fsa_evolve.swarm.wire import AckStatus, Frame, FrameParser, FrameType, parse_ack, parse_fitness, upload_frames
 
 
 class ShadowEvaluator:
-    """One automaton per robot driven by that robot's real sensor readings, scored as
-    CalcFitness_CollAvoid would score it (halved once each 30 s of wall time)."""
+    """One automaton per robot driven by that robot's real sensor readings, scored by the
+    swarm's own ``calc_fitness_coll_avoid`` on the wall-clock time since its first reading."""
 
     def __init__(self, automaton: MooreAutomaton) -> None:
         self.automaton = automaton
         self.compiled = compile_automaton(automaton)
+        self.config = SwarmConfig()
         self.state: dict[int, int] = {}
         self.fitness: dict[int, int] = {}
-        self.since: dict[int, float] = {}
+        self.first: dict[int, float] = {}
+        self.last: dict[int, float] = {}
 
     def step(self, robot: int, sensors: list[int], now: float) -> tuple[int, int, int, int]:
         q = self.state.get(robot, 0)
         instruction, param = self.compiled.instructions[q], self.compiled.params[q]
-        f = self.fitness.get(robot, 0) + 2 - (instruction != Instruction.MOVE) - (max(sensors) > 100)
-        start = self.since.setdefault(robot, now)
-        if now - start >= 30.0:
-            f = int(f / 2)
-            self.since[robot] = now
-        self.fitness[robot] = f
+        start = self.first.setdefault(robot, now)
+        before, after = self.last.get(robot, now) - start, now - start
+        f = int(calc_fitness_coll_avoid(np.array([self.fitness.get(robot, 0)]), np.array([instruction]),
+                                        np.array([sensors]), before, after, self.config)[0])
+        self.fitness[robot], self.last[robot] = f, now
         self.state[robot] = self.compiled.step[q](sensors)
         return self.automaton.states[q].id, instruction, param, f
 
