@@ -52,25 +52,64 @@ def master_is_up(uri: str) -> bool:
         socket.setdefaulttimeout(old)
 
 
-@contextmanager
-def roscore(home: Path, timeout: float = 30) -> Iterator[dict[str, str]]:
-    """Start ``roscore`` on a free port; yield the environment that points nodes at it."""
-    if shutil.which("roscore") is None:
-        raise RuntimeError("roscore is not installed: run the tests through 'make test'")
-    port = free_port()
-    env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{port}", "ROS_IP": "127.0.0.1",
-           "ROS_HOME": str(home), "ROS_LOG_DIR": str(home / "log")}
-    env.pop("ROS_HOSTNAME", None)
-    proc = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        deadline = time.monotonic() + timeout
-        while not master_is_up(env["ROS_MASTER_URI"]):
-            if proc.poll() is not None:
-                raise RuntimeError(f"roscore exited with status {proc.returncode}")
+class Roscore:
+    """A roscore on a fixed port that a test can kill and start again (nodes keep their URI)."""
+
+    def __init__(self, home: Path, timeout: float = 30) -> None:
+        if shutil.which("roscore") is None:
+            raise RuntimeError("roscore is not installed: run the tests through 'make test'")
+        self.port = free_port()
+        self.timeout = timeout
+        self.env = {**os.environ, "ROS_MASTER_URI": f"http://127.0.0.1:{self.port}", "ROS_IP": "127.0.0.1",
+                    "ROS_HOME": str(home), "ROS_LOG_DIR": str(home / "log")}
+        self.env.pop("ROS_HOSTNAME", None)
+        self.proc: subprocess.Popen | None = None
+
+    def start(self) -> None:
+        self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL, start_new_session=True)
+        deadline = time.monotonic() + self.timeout
+        while not master_is_up(self.env["ROS_MASTER_URI"]):
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"roscore exited with status {self.proc.returncode}")
             if time.monotonic() > deadline:
-                raise RuntimeError(f"roscore did not answer on port {port} within {timeout} s")
+                raise RuntimeError(f"roscore did not answer on port {self.port} within {self.timeout} s")
             time.sleep(0.1)
-        yield env
+
+    def kill(self) -> None:
+        """SIGKILL the roscore and its master (roslaunch puts the master in a session of its
+        own): nothing is unregistered, as when the master's machine dies."""
+        if self.proc is None:
+            return
+        code, _, master_pid = xmlrpc.client.ServerProxy(self.env["ROS_MASTER_URI"]).getPid("/fsa_evolve_test")
+        for group in {self.proc.pid, os.getpgid(master_pid)}:
+            try:
+                os.killpg(group, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        self.proc.wait(timeout=10)
+        self.proc = None
+        deadline = time.monotonic() + self.timeout
+        while master_is_up(self.env["ROS_MASTER_URI"]):
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"the master on port {self.port} outlived SIGKILL by {self.timeout} s")
+            time.sleep(0.1)
+
+    def stop(self) -> None:
+        if self.proc is not None:
+            stop_group(self.proc)
+            self.proc = None
+
+
+@contextmanager
+def roscore(home: Path, timeout: float = 30, *, handle: list | None = None) -> Iterator[dict[str, str]]:
+    """Start ``roscore`` on a free port; yield the environment that points nodes at it
+    (``handle``, if given, receives the ``Roscore`` so a test can restart it)."""
+    core = Roscore(home, timeout)
+    try:
+        core.start()
+        if handle is not None:
+            handle.append(core)
+        yield core.env
     finally:
-        stop_group(proc)
+        core.stop()

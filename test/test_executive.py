@@ -5,6 +5,8 @@ FSA files."""
 from __future__ import annotations
 
 import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -86,6 +88,74 @@ def test_a_skill_server_killed_mid_run_aborts_the_run_with_a_reason(tmp_path: Pa
     assert seen["state"] == "ABORTED" and seen["outcome"] == "aborted", seen
     assert "did not finish within 3 s" in seen["reason"]
     assert seen["goals_after_result"] == 0
+
+
+def test_a_roscore_restarted_mid_run_the_run_ends_with_its_outcome_and_new_nodes_find_the_old(tmp_path: Path) -> None:
+    """The master killed -9 during a run and started again on its port: the run goes on over the
+    connections it has and ends with its outcome, no goal after it; the nodes register again, so
+    a node started afterwards runs an FSA through them (skill specs put back on the new master)."""
+    handle: list = []
+    with roscore(tmp_path / "ros", handle=handle) as env, \
+            node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=1.0"), node(env, "executive.py"):
+        core = handle[0]
+        proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "90"], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            time.sleep(4)
+            core.kill()
+            time.sleep(2)
+            core.start()
+            restarted = time.monotonic()
+            out, err = proc.communicate(timeout=90)
+        finally:
+            stop_group(proc)
+        again = check(env, "run", str(REACH))
+    lines = [ln for ln in out.splitlines() if ln.startswith("{")]
+    assert lines, err[-2000:]
+    first = json.loads(lines[-1])
+    assert first["finished"] and first["outcome"] == "succeeded", json.dumps(first)
+    assert first["ended_at"] > restarted and first["goals_after_result"] == 0, first
+    assert again["outcome"] == "succeeded" and again["goals"] == again["steps"] > 1, again
+
+
+def _pid_of(env: dict, node_name: str) -> int:
+    import xmlrpc.client
+
+    code, _, uri = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"]).lookupNode("/test", node_name)
+    assert code == 1, f"{node_name} is not registered"
+    return int(xmlrpc.client.ServerProxy(uri).getPid("/test")[2])
+
+
+def test_a_skill_server_respawned_under_its_name_mid_run_is_used_by_the_next_run(tmp_path: Path) -> None:
+    """roslaunch respawns a skill server killed -9 mid-run under the same fixed node name: the
+    run ends aborted with the reason, no goal after it, and the next run goes through the new one."""
+    with roscore(tmp_path / "ros") as env:
+        launch = subprocess.Popen(["roslaunch", str(ROOT / "test" / "rostest" / "respawn.launch")], env=env,
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        try:
+            proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "60"], env=env,
+                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+            try:
+                time.sleep(6)
+                old = _pid_of(env, "/skill_server")
+                os.kill(old, signal.SIGKILL)
+                out, err = proc.communicate(timeout=60)
+            finally:
+                stop_group(proc)
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline:
+                try:
+                    if _pid_of(env, "/skill_server") != old:
+                        break
+                except (AssertionError, OSError):
+                    pass
+                time.sleep(0.5)
+            again = check(env, "run", str(REACH))
+        finally:
+            stop_group(launch)
+    first = json.loads([ln for ln in out.splitlines() if ln.startswith("{")][-1])
+    assert first["outcome"] == "aborted" and first["reason"] and first["goals_after_result"] == 0, first
+    assert again["outcome"] == "succeeded" and again["goals"] == again["steps"] > 1, again
 
 
 def test_a_skill_that_takes_too_long_ends_the_run_aborted_and_no_goal_follows(tmp_path: Path) -> None:

@@ -59,7 +59,7 @@ def main():
                 "transitions": len(transitions), "statuses": len(statuses),
                 "last_status": {"running": statuses[-1].running, "outcome": statuses[-1].outcome} if statuses else None,
                 "structure_states": len(structures[-1].states) if structures else 0,
-                "goals": len(goals), "goals_after_result": sum(t > ended for t in goals)})
+                "goals": len(goals), "goals_after_result": sum(t > ended for t in goals), "ended_at": ended})
     print(json.dumps(out))
 
 

@@ -25,6 +25,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import actionlib
+import rosgraph
 import rospy
 from actionlib_msgs.msg import GoalStatus
 from std_msgs.msg import Header
@@ -35,6 +36,7 @@ from fsa_evolve.fsa_io import check_fsa_document, parse_fsa, read_fsa_document
 from fsa_evolve.hierarchy import PREFIX, SUB_BUDGET, resolve
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
+from fsa_evolve.ros.master import MasterWatch
 from fsa_evolve.skills import ParamSpec, SkillSpec
 
 TIMEOUT = "timeout"
@@ -95,6 +97,10 @@ class Plan:
         return names
 
 
+def master_unreachable(exc: OSError) -> str:
+    return f"the ROS master at {rosgraph.get_master_uri()} did not answer ({exc.strerror or exc})"
+
+
 class Executive:
     def __init__(self, get_param: Callable[..., Any]) -> None:
         self.get_param = get_param
@@ -108,6 +114,16 @@ class Executive:
         self.server = actionlib.SimpleActionServer("~run", RunFsaAction, execute_cb=self._execute, auto_start=False)
         self.server.start()
         self._preempt: Callable[[], bool] = lambda: False
+        self._own = self._private()  # put back after a roscore restart
+
+    def _private(self) -> dict[str, Any]:
+        own = self.get_param("~", {})
+        return own if isinstance(own, dict) else {}
+
+    def restore_parameters(self) -> None:
+        """After a roscore restart: the private parameters as this executive last read them."""
+        for key, value in self._own.items():
+            rospy.set_param(f"~{key}", value)
 
     # --- loading and checking ---
 
@@ -116,6 +132,7 @@ class Executive:
             document, source = read_fsa_document(fsa_path), fsa_path
         else:
             data = self.get_param("~fsa", None)
+            self._own = self._private()
             source = rospy.resolve_name("~fsa")
             if data is None:
                 raise InputError(source, "no FSA: give a file (fsa_path) or 'rosparam load FILE " + source + "'")
@@ -181,6 +198,8 @@ class Executive:
                 raise RunAborted(f"skill '{skill}' did not finish within {self.skill_timeout:g} s "
                                  "(its server may have died)")
         state, result = client.get_state(), client.get_result()
+        if state == GoalStatus.LOST:
+            raise RunAborted(f"skill '{skill}': its server lost the goal (it died or restarted)")
         if state != GoalStatus.SUCCEEDED or result is None:
             reason = result.reason if result is not None and result.reason else GoalStatus.to_string(state)
             raise RunAborted(f"skill '{skill}' ended {GoalStatus.to_string(state).lower()}: {reason}")
@@ -253,8 +272,11 @@ class Executive:
     def _execute(self, goal: Any) -> None:
         try:
             plan = self.load(goal.fsa_path)
-        except (FsaEvolveError, OSError) as exc:
+        except FsaEvolveError as exc:
             self.server.set_aborted(RunFsaResult(outcome="aborted", steps=0, reason=str(exc)))
+            return
+        except OSError as exc:  # the parameter server did not answer
+            self.server.set_aborted(RunFsaResult(outcome="aborted", steps=0, reason=master_unreachable(exc)))
             return
         self._preempt = self.server.is_preempt_requested
 
@@ -275,13 +297,14 @@ class Executive:
 def main() -> int:
     rospy.init_node("executive")
     executive = Executive(rospy.get_param)
+    MasterWatch(on_restart=executive.restore_parameters)
     if not rospy.get_param("~run_once", False):
         rospy.spin()
         return 0
     try:
         plan = executive.load(str(rospy.get_param("~fsa_path", "")))
     except (FsaEvolveError, OSError) as exc:
-        print(f"executive: error: {exc}", file=sys.stderr)
+        print(f"executive: error: {master_unreachable(exc) if isinstance(exc, OSError) else exc}", file=sys.stderr)
         rospy.signal_shutdown("bad FSA")  # actionlib's threads would keep the process alive
         return 2
     outcome, steps, reason, trace = executive.run(plan)

@@ -34,6 +34,7 @@ from std_msgs.msg import Header
 
 from fsa_evolve.errors import InputError
 from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
+from fsa_evolve.ros.master import MasterWatch
 from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
 from fsa_evolve.swarm.automaton import MooreAutomaton, compile_automaton
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
@@ -218,6 +219,7 @@ def main() -> int:
     except InputError as exc:
         print(f"jasmine_bridge: error: {exc}", file=sys.stderr)
         return 2
+    MasterWatch()
     rospy.loginfo("jasmine bridge on %s (pid %d)", bridge.port_name, os.getpid())
     bridge.spin()
     return 0

@@ -32,6 +32,7 @@ import rospy
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.evaluation import make_rng
 from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
+from fsa_evolve.ros.master import MasterWatch
 from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
 from fsa_evolve.tasks import get_task
@@ -87,8 +88,13 @@ class SkillServer:
                                                   execute_cb=self._executor(skill), auto_start=False)
             self.servers[name] = server
             server.start()
-            rospy.set_param(f"/skills/{name}", spec_to_param(skill.spec, self.backend))
+        self.publish_specs()
         rospy.Service("~reset", ResetWorld, lambda req: ResetWorldResponse(scenario=self.reset(req.seed)))
+
+    def publish_specs(self) -> None:
+        """Each served skill's spec at ``/skills/<name>`` (again after a roscore restart)."""
+        for name, skill in self.skills.items():
+            rospy.set_param(f"/skills/{name}", spec_to_param(skill.spec, self.backend))
 
     def reset(self, seed: int) -> str:
         make = self.task.make_world
@@ -191,6 +197,7 @@ def main() -> int:
     except FsaEvolveError as exc:
         print(f"skill_server: error: {exc}", file=sys.stderr)
         return 2
+    MasterWatch(on_restart=server.publish_specs)
     rospy.loginfo("skill server: %s", ", ".join(server.skills))
     rospy.spin()
     return 0

@@ -1,0 +1,90 @@
+"""Surviving a roscore restart: register a node's topics and services again with the new master.
+
+rospy registers a node's publications, subscriptions and services once, when the node
+starts. A roscore that is restarted comes back empty: connections already made keep
+working peer to peer, but no node that starts later can find the old ones, and the
+parameters are gone. ``MasterWatch`` asks the master for its pid every ``period`` seconds;
+when the pid changes, it registers everything again through the master API, as rospy did
+at start, hands each subscription's publishers to the node's own slave API
+(``publisherUpdate``, which connects to the new ones and keeps the live ones), and calls
+``on_restart`` so the node can put back the parameters it owns.
+"""
+
+from __future__ import annotations
+
+import threading
+import xmlrpc.client
+from typing import Any, Callable
+
+import rosgraph
+import rospy
+from rospy.impl.registration import get_service_manager, get_topic_manager
+
+
+class _Timeout(xmlrpc.client.Transport):
+    """An XML-RPC transport whose calls give up after ``seconds`` (a dead master must not hang us)."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        self.seconds = seconds
+
+    def make_connection(self, host: Any) -> Any:
+        connection = super().make_connection(host)
+        connection.timeout = self.seconds
+        return connection
+
+
+def _proxy(uri: str, timeout: float) -> xmlrpc.client.ServerProxy:
+    return xmlrpc.client.ServerProxy(uri, transport=_Timeout(timeout), allow_none=True)
+
+
+class MasterWatch:
+    """Watch the master from a daemon thread of an initialised node (see the module docstring)."""
+
+    def __init__(self, on_restart: Callable[[], None] | None = None, *, period: float = 1.0,
+                 timeout: float = 2.0) -> None:
+        self.on_restart = on_restart
+        self.period = period
+        self.timeout = timeout
+        self.restarts = 0  # times this node registered again
+        self.pid = self._pid()
+        self._stop = threading.Event()
+        rospy.on_shutdown(self._stop.set)
+        self._thread = threading.Thread(target=self._loop, name="master_watch", daemon=True)
+        self._thread.start()
+
+    def _pid(self) -> int | None:
+        try:
+            code, _, pid = _proxy(rosgraph.get_master_uri(), self.timeout).getPid(rospy.get_caller_id())
+        except (OSError, xmlrpc.client.Error):
+            return None
+        return int(pid) if code == 1 else None
+
+    def _loop(self) -> None:
+        while not self._stop.wait(self.period):
+            pid = self._pid()
+            if pid is None or pid == self.pid:
+                continue
+            try:
+                self.register_again()
+            except (OSError, xmlrpc.client.Error) as exc:  # the master went away again: next round
+                rospy.logwarn("master watch: registering again failed (%s); will retry", exc)
+                continue
+            self.pid = pid
+            self.restarts += 1
+            rospy.logwarn("master watch: the ROS master restarted (pid %s); registered again", pid)
+            if self.on_restart is not None:
+                self.on_restart()
+
+    def register_again(self) -> None:
+        master = _proxy(rosgraph.get_master_uri(), self.timeout)
+        node = _proxy(rospy.get_node_uri(), self.timeout)
+        caller, uri = rospy.get_caller_id(), rospy.get_node_uri()
+        for name, data_type in get_topic_manager().get_publications():
+            master.registerPublisher(caller, name, data_type, uri)
+        for name, data_type in get_topic_manager().get_subscriptions():
+            code, _, publishers = master.registerSubscriber(caller, name, data_type, uri)
+            if code == 1:
+                node.publisherUpdate("/master", name, publishers)
+        for name, service_uri in get_service_manager().get_services():
+            master.registerService(caller, name, service_uri, uri)
