@@ -1,20 +1,24 @@
 """Property-based fuzzing of every parser: whatever the bytes, each one answers with its
 result or with one of our errors (a line naming the place), never another exception or a
-hang. Example counts are fixed (``FUZZ``) so the README can say how many inputs each tried."""
+hang. Example counts are fixed (``FUZZ``) so the README can say how many inputs each tried.
+The last test runs each coverage-guided target of bench/fuzz.py (atheris) briefly."""
 
 from __future__ import annotations
 
 import copy
 import json
 import os
+import subprocess
+import sys
 import tempfile
 from functools import lru_cache
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from conftest import GRASP_SOLUTION
+from conftest import GRASP_SOLUTION, ROOT
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import MAX_BYTES, PhenomeError, decode, encode, from_data, parse_condition, \
@@ -224,3 +228,13 @@ def test_a_phenome_at_the_512_byte_limit_runs_in_a_swarm():
     run = run_swarm(data, SwarmConfig(robots=5, minutes=1.0), seed=1)
     assert run.size.max() <= 512 and run.peak_ram.max() <= 700
 
+
+
+@pytest.mark.parametrize("target", ["phenome", "automaton", "fsa", "config", "checkpoint", "frames"])
+def test_coverage_guided_fuzzing_finds_no_crash(target, tmp_path):
+    """A short atheris run per parser (the long ones: bench/fuzz.py all): no exception but ours."""
+    runs = 2000
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "fuzz.py"), target, f"-runs={runs}", "-seed=1"],
+                          capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert f"Done {runs} runs" in done.stderr and not list(tmp_path.glob("crash-*"))
