@@ -2,7 +2,7 @@
 fsa_evolve's own one-line errors out; anything else is a crash.
 
     python bench/fuzz.py TARGET [libFuzzer flags]     e.g. -runs=100000 or -max_total_time=120
-    python bench/fuzz.py all [--seconds 120] [--json bench/results/fuzz.json]
+    python bench/fuzz.py all [--seconds 120] [--only T ...] [--json bench/results/fuzz.json]
 
 Targets (the bytes are the whole file, as a user or a robot would hand it over):
 phenome (the 512-byte Moore automata), automaton (their YAML form), fsa (skill FSA files),
@@ -11,7 +11,8 @@ stream). Each starts from a corpus of real inputs (the hand-written automaton, a
 FSA, a config, a two-generation checkpoint, a frame stream), so the fuzzer mutates real
 structure rather than noise. A crash prints the exception and saves the input as
 ``crash-*`` in the working directory; the exit status is then non-zero. ``all`` runs each
-target in a subprocess for ``--seconds`` and tabulates runs, coverage and crashes.
+target (or those of ``--only``) in a subprocess for ``--seconds`` and tabulates runs, coverage
+and crashes; with ``--json``, its rows replace those of the same targets in that file.
 """
 
 from __future__ import annotations
@@ -130,9 +131,9 @@ def one(target: str, flags: list[str]) -> None:
     atheris.Fuzz()
 
 
-def every(seconds: int, out: str | None) -> int:
+def every(seconds: int, out: str | None, targets: list[str]) -> int:
     rows, failed = [], 0
-    for target in TARGETS:
+    for target in targets:
         started = time.perf_counter()
         done = subprocess.run([sys.executable, __file__, target, f"-max_total_time={seconds}", "-print_final_stats=1"],
                               capture_output=True, text=True, cwd=tempfile.gettempdir())
@@ -148,6 +149,9 @@ def every(seconds: int, out: str | None) -> int:
         print(f"{target:<11} {rows[-1]['runs']:>10} runs  cov {rows[-1]['coverage']}  "
               f"{'CRASH' if crashed else 'clean'}", flush=True)
     if out:
+        old = json.loads(Path(out).read_text())["targets"] if Path(out).is_file() else []
+        rows = [r for r in old if r["target"] not in targets] + rows
+        rows.sort(key=lambda r: TARGETS.index(r["target"]))
         Path(out).write_text(json.dumps({"seconds_per_target": seconds, "targets": rows}, indent=1) + "\n")
     return 1 if failed else 0
 
@@ -159,9 +163,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("target", choices=("all",))
     parser.add_argument("--seconds", type=int, default=120)
+    parser.add_argument("--only", nargs="+", choices=TARGETS, default=list(TARGETS))
     parser.add_argument("--json", default=None)
     args = parser.parse_args()
-    return every(args.seconds, args.json)
+    return every(args.seconds, args.json, args.only)
 
 
 if __name__ == "__main__":

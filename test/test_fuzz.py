@@ -8,6 +8,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -99,6 +100,18 @@ def test_fuzz_automaton_yaml(data):
         from_data(doc, "f.yaml")
     except InputError as exc:
         assert str(exc).startswith("f.yaml: ")
+
+
+def test_keys_yaml_reads_as_booleans_are_a_one_line_error(tmp_path):
+    """Found by atheris: `on:` is the key True in YAML, and sorting it beside strings raised TypeError."""
+    from fsa_evolve.swarm.phenome import read_phenome
+
+    path = tmp_path / "a.yaml"
+    for text, message in (("version: 1\non: 2\n", "unknown key True (YAML reads unquoted on/off/yes/no"),
+                          ("on: 2\nsensors:: 0\n", "unknown key 'sensors:'")):
+        path.write_text(text)
+        with pytest.raises(InputError, match=re.escape(message)):
+            read_phenome(str(path))
 
 
 @FAST

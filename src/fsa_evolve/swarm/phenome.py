@@ -277,9 +277,10 @@ def _byte(value: Any, source: str, where: str, meaning: str) -> int:
 def _keys(d: Any, allowed: Iterable[str], required: Iterable[str], source: str, where: str) -> dict:
     if not isinstance(d, dict):
         raise InputError(source, f"expected a mapping, found {type(d).__name__}", where)
-    unknown = sorted(set(d) - set(allowed))
+    unknown = sorted(set(d) - set(allowed), key=repr)  # keys need not be strings: YAML reads `on:` as True
     if unknown:
-        raise InputError(source, f"unknown key {unknown[0]!r} (allowed: {', '.join(allowed)})", where)
+        hint = " (YAML reads unquoted on/off/yes/no as true/false)" if isinstance(unknown[0], bool) else ""
+        raise InputError(source, f"unknown key {unknown[0]!r}{hint} (allowed: {', '.join(allowed)})", where)
     missing = [k for k in required if k not in d]
     if missing:
         raise InputError(source, f"missing key {missing[0]!r}", where)
