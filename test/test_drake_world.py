@@ -67,6 +67,25 @@ def test_drake_grasp_and_place_stack() -> None:
     assert w.stacked == ("cube", "base")
 
 
+def test_a_place_the_arm_cannot_carry_out_fails_on_both_backends_and_one_it_can_succeeds_on_both() -> None:
+    """Held where the arm carries a small box over a bag but not a bottle (10 cm higher): the
+    cases behind most stack failures in Drake before the symbolic place knew heights."""
+    results = {}
+    for kind, size in (("box", (0.05, 0.05, 0.08)), ("bottle", (0.06, 0.06, 0.18))):
+        top = m.box("top", 0.7, -0.575, size, kind=kind, mass=0.2)
+        bag = m.box("bag", 0.55, -0.3, (0.14, 0.14, 0.10), kind="bag", mass=0.4)
+        symbolic = m.SymbolicWorld(m.Scenario((0.0, 0.0), (top, bag)), SURE, m.load_map())
+        drake = drake_world(top, bag)
+        for w in (symbolic, drake):
+            w.held = "top"
+            bb = {"target": "bag", "objects": {"bag": (0.55, -0.3)}, "holding": "top"}
+            results[kind, type(w).__name__] = act("place", (), w, bb)
+        if kind == "bottle":
+            assert drake.events == ["place: no collision-free IK path for the place"] and drake.held == "top"
+    assert results == {("box", "SymbolicWorld"): "succeeded", ("box", "DrakeWorld"): "succeeded",
+                       ("bottle", "SymbolicWorld"): "failed", ("bottle", "DrakeWorld"): "failed"}
+
+
 def _report(done) -> dict:
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)

@@ -129,6 +129,41 @@ def test_grasp_and_place_stack_and_a_bottle_cannot_carry_anything() -> None:
     assert run("place", (), bottle, bb) == "failed" and bottle.stacked is None
 
 
+def holding(top: m.Thing, bottom: m.Thing) -> tuple[m.SymbolicWorld, dict]:
+    """A world whose hand holds ``top`` where it stands, with ``bottom`` seen and targeted."""
+    w = world([top, bottom])
+    w.held = top.name
+    return w, {"target": bottom.name, "objects": {bottom.name: (bottom.x, bottom.y)}, "holding": top.name}
+
+
+def test_a_place_the_arm_cannot_carry_out_fails_and_keeps_the_object() -> None:
+    """A bottle is carried 10 cm higher than a small box: held where the arm reaches a box's
+    carrying height but not the bottle's, only the box is placed (Drake agrees: test_drake_world)."""
+    bag = m.box("bag", 0.55, -0.3, (0.14, 0.14, 0.10), kind="bag")
+    w, bb = holding(m.box("cube", 0.7, -0.575, (0.05, 0.05, 0.08)), bag)
+    assert run("place", (), w, bb) == "succeeded" and w.stacked == ("cube", "bag")
+    w, bb = holding(m.box("bottle", 0.7, -0.575, (0.06, 0.06, 0.18), kind="bottle"), bag)
+    assert run("place", (), w, bb) == "failed"
+    assert w.held == "bottle" and bb["holding"] == "bottle" and w.pos["bottle"] == (0.7, -0.575)
+
+
+def test_a_place_aimed_beside_the_other_object_lets_go_on_the_table() -> None:
+    w, bb = holding(m.box("cube", 0.6, -0.3, (0.05, 0.05, 0.08)), m.box("base", 0.6, -0.05, (0.09, 0.09, 0.06)))
+    bb["objects"]["base"] = (0.6, 0.05)  # a stale estimate, 10 cm off
+    assert run("place", (), w, bb) == "failed"
+    assert w.held is None and "holding" not in bb and w.stacked is None
+    assert w.pos["cube"] == (0.6, 0.05) and "cube" not in w.fallen
+
+
+def test_a_tall_object_is_graspable_in_fewer_places_than_a_short_one() -> None:
+    rmap = get_task("reach").make_world.rmap
+    spots = [(x, y) for x in rmap.xs for y in rmap.ys]
+    w = world([m.box("cube", 0.6, -0.3, (0.05, 0.05, 0.08)), m.box("bottle", 0.6, 0.3, (0.06, 0.06, 0.18))])
+    cube = sum(w.grasp_path_reachable(s, 0.08) for s in spots)
+    bottle = sum(w.grasp_path_reachable(s, 0.18) for s in spots)
+    assert 0 < bottle < cube
+
+
 def test_open_gripper_drops_what_it_holds() -> None:
     w = world([m.box("cube", 0.6, -0.3, (0.05, 0.05, 0.08))])
     bb: dict = {}

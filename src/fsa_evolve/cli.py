@@ -375,11 +375,12 @@ def cmd_reachability(args: argparse.Namespace) -> int:
     if report:
         rmap.meta["check"] = report
     rmap.save(args.out)
-    cells = sum(grid.size for grid in rmap.grids.values())
-    print(f"wrote {args.out}: {len(rmap.xs)} x {len(rmap.ys)} cells of {args.step} m, 3 modes, "
-          f"{cells} IK queries in {seconds:.1f} s on {args.workers} worker(s)")
-    for mode, grid in rmap.grids.items():
-        line = f"  {mode:<11} reachable in {grid.mean():.0%} of the grid"
+    cells = sum(grid.size for grid in rmap.grids.values()) + rmap.top_down.size
+    print(f"wrote {args.out}: {len(rmap.xs)} x {len(rmap.ys)} cells of {args.step} m, {len(rmap.grids)} modes "
+          f"and {len(rmap.zs)} top-down layers, {cells} IK queries in {seconds:.1f} s on {args.workers} worker(s)")
+    fractions = {**{mode: grid.mean() for mode, grid in rmap.grids.items()}, "top_down": rmap.top_down.mean()}
+    for mode, fraction in fractions.items():
+        line = f"  {mode:<11} reachable in {fraction:.0%} of the grid"
         if report:
             line += f"; agrees with direct IK on {report[mode]['agreement']:.1%} of {args.check} held-out points"
         print(line)

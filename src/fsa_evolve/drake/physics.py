@@ -21,7 +21,8 @@ from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableS
                                   filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
-from fsa_evolve.tasks.manipulation import PUSH_BACKOFF
+from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, PUSH_BACKOFF, carry_height,
+                                           grip_height, release_height)
 
 from pydrake.geometry import Box, Cylinder  # noqa: E402
 from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
@@ -54,7 +55,7 @@ class Item(ObjectSpec):
     kind: str = "box"
     mass: float = 0.3
     friction: float = 0.5
-    wall: float = 0.006
+    wall: float = BAG_WALL
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -344,15 +345,13 @@ def simulate_push(
 
 
 def _carry_height(table: TableSpec, top: Item, bottom: Item | None) -> float:
-    """Tool height while carrying ``top``: its bottom 6 cm clear of ``bottom`` (or the table)."""
-    return table.height + (bottom.height if bottom is not None else 0.0) + top.height + 0.06
+    """Tool height while carrying ``top`` over ``bottom`` (or the table): the symbolic world's."""
+    return carry_height(top.height, bottom.height if bottom is not None else 0.0, table.height)
 
 
 def _release_height(table: TableSpec, top: Item, bottom: Item) -> float:
-    """Tool height at which to let go: the item 5 mm above where it will rest, on the bottom
-    item or 1 cm above a bag's floor (the fingertips hold it 2.5 cm below its top)."""
-    rest = table.height + (bottom.wall + 0.01 if bottom.kind == "bag" else bottom.height)
-    return rest + top.height - 0.025 + 0.005
+    """Tool height at which to let go of ``top`` on (in) ``bottom``: the symbolic world's."""
+    return release_height(top.height, bottom.kind, bottom.height, table.height, bottom.wall)
 
 
 def _travel(corners: Sequence[Sequence[float]], i: int, speed: float) -> float:
@@ -401,13 +400,13 @@ def simulate_grasp_and_place(
     kin = kinematics(table)
     down = [0.0, 0.0, -1.0]
     grip_xy = aim_pick or pick
-    grip_z = table.height + top.height - 0.025  # fingertips 2.5 cm below the top item's top
+    grip_z = grip_height(top.height, table.height)  # fingertips 2.5 cm below the top item's top
     carry_z = _carry_height(table, top, bottom if place is not None else None)
-    corners = [[*grip_xy, grip_z + 0.10], [*grip_xy, grip_z], [*grip_xy, carry_z]]
+    corners = [[*grip_xy, grip_z + GRASP_APPROACH], [*grip_xy, grip_z], [*grip_xy, carry_z]]
     if place is not None:
         drop_xy = aim_place or place
         release_z = _release_height(table, top, bottom)
-        corners += [[*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
+        corners += [[*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + GRASP_APPROACH]]
     path = cartesian_path(kin, corners, down)
     if path is None:
         return GraspPlaceResult("unreachable", "no collision-free IK path for the grasp"
@@ -479,7 +478,7 @@ def simulate_place(
     carry_z = _carry_height(table, top, bottom)
     drop_xy = aim_place or place
     release_z = _release_height(table, top, bottom)
-    corners = [[*held, carry_z], [*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + 0.10]]
+    corners = [[*held, carry_z], [*drop_xy, carry_z], [*drop_xy, release_z], [*drop_xy, release_z + GRASP_APPROACH]]
     path = cartesian_path(kin, corners, [0.0, 0.0, -1.0])
     if path is None:
         return GraspPlaceResult("unreachable", "no collision-free IK path for the place",
@@ -494,7 +493,7 @@ def simulate_place(
     end_time = schedule[-1][0] + 0.5
     items = {"top": top, "bottom": bottom}
     scene = Scene.build(table, items, schedule, kin.joints, time_step)
-    poses = {"top": RigidTransform([*held, carry_z - top.height / 2 + 0.025]),
+    poses = {"top": RigidTransform([*held, carry_z - top.height / 2 + GRIP_DEPTH]),
              "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
     grip = min(top.width, top.depth) / 2
     at_start, final = scene.run(schedule, poses, [settled, end_time], fingers=grip)

@@ -42,6 +42,30 @@ AIM_TOLERANCE = 0.02  # metres between an estimate and the truth beyond which a 
 PUSH_BACKOFF = 0.04  # a push starts with the tool this far behind its contact pose (as in Drake)
 GRIPPER_MAX = 0.08  # the widest object the gripper closes on
 KINDS = ("box", "cylinder", "bottle", "bag")
+# The heights of a grasp and a place, shared by both backends (tool heights above the floor):
+GRIP_DEPTH = 0.025  # the fingertips close this far below the top of what they hold
+GRASP_APPROACH = 0.10  # a grasp comes down onto the object from this far above its grip
+CARRY_MARGIN = 0.06  # carried, the fingertips ride this far above the height of the object's top at rest
+BAG_WALL = 0.006  # a bag's walls and floor are this thick
+
+
+def grip_height(top_height: float, table_height: float = TABLE_HEIGHT) -> float:
+    """The fingertips around an object standing on the table."""
+    return table_height + top_height - GRIP_DEPTH
+
+
+def carry_height(top_height: float, bottom_height: float = 0.0, table_height: float = TABLE_HEIGHT) -> float:
+    """The fingertips while carrying an object of ``top_height`` over one of ``bottom_height``
+    (0: over the table): its bottom 8.5 cm clear of it."""
+    return table_height + bottom_height + top_height + CARRY_MARGIN
+
+
+def release_height(top_height: float, bottom_kind: str, bottom_height: float,
+                   table_height: float = TABLE_HEIGHT, wall: float = BAG_WALL) -> float:
+    """The fingertips when they let go: the object 5 mm above where it will rest, on the other
+    object or 1 cm above a bag's floor."""
+    rest = table_height + (wall + 0.01 if bottom_kind == "bag" else bottom_height)
+    return rest + top_height - GRIP_DEPTH + 0.005
 
 
 @dataclass(frozen=True)
@@ -209,6 +233,8 @@ class SymbolicWorld(WorldState):
         return "succeeded"
 
     def reachable(self, mode: str, name: str, bx: float, by: float, rng: np.random.Generator) -> bool:
+        # The map's modes, for its 10 cm box, whatever the object (Drake asks IK for the object
+        # itself); the reach FSA was evolved with these answers.
         return self.rmap.reachable(mode, bx, by)
 
     def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
@@ -233,18 +259,41 @@ class SymbolicWorld(WorldState):
     def grasp(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
         if not self.grasp_allowed(name, rng):
             return "failed"
-        if not (self.aimed(name, aim) and self.rmap.reachable("top_grasp", *self.in_base(name))):
+        if not (self.aimed(name, aim) and self.grasp_path_reachable(aim, self.things[name].height)):
             return "failed"
         self.take(name)
         return "succeeded"
+
+    def grasp_path_reachable(self, aim: tuple[float, float], height: float) -> bool:
+        """Drake's grasp path, over the point aimed at: down onto the grip, up to carrying height."""
+        grip = grip_height(height)
+        return self.rmap.reachable_down(*aim, grip, max(grip + GRASP_APPROACH, carry_height(height)))
+
+    def place_path_reachable(self, top: str, bottom: str, aim: tuple[float, float]) -> bool:
+        """Drake's place path: from where the object is held, at carrying height, over the point
+        aimed at (every 5 cm of the way), down to the release and back up."""
+        t, b = self.things[top], self.things[bottom]
+        carry = carry_height(t.height, b.height)
+        release = release_height(t.height, b.kind, b.height)
+        hx, hy = self.in_base(top)
+        steps = max(1, math.ceil(math.hypot(aim[0] - hx, aim[1] - hy) / 0.05))
+        on_the_way = all(self.rmap.reachable_down(hx + (aim[0] - hx) * k / steps, hy + (aim[1] - hy) * k / steps, carry)
+                         for k in range(steps))
+        return on_the_way and self.rmap.reachable_down(*aim, release, max(carry, release + GRASP_APPROACH))
 
     def place(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
         top = self.held
         if not self.place_allowed(name, rng):
             return "failed"
-        if not (self.aimed(name, aim) and self.rmap.reachable("top_grasp", *self.in_base(name))):
+        if not self.place_path_reachable(top, name, aim):
             return "failed"
         self.held = None
+        if not self.aimed(name, aim):  # lowered where the other one was thought to be, and let go
+            x, y = aim[0] + self.rx, aim[1] + self.ry
+            self.pos[top] = (x, y)
+            if not self.on_table(x, y):
+                self.fallen.add(top)
+            return "failed"
         if not self.can_hold(self.things[name], self.things[top]):
             x, y = self.pos[name]  # it slides off onto the table beside the other one
             self.pos[top] = (x, y + 0.5 * (self.things[name].width + self.things[top].width))
