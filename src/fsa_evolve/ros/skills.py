@@ -188,9 +188,8 @@ class SkillNotConfigured(FsaEvolveError):
 
 
 def main() -> int:
-    # A unique name unless a launch file gives one: the executive's rospy keeps a dead
-    # server's connections by node name, so a server restarted under the same name is never
-    # heard again by a running executive (a rospy limitation; see the README).
+    # A unique name unless a launch file gives one, so several servers (one per group of
+    # skills) can run side by side; a server restarted under a fixed name works as well.
     rospy.init_node("skill_server", anonymous=True)
     try:
         server = SkillServer(rospy.get_param)
