@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import sys
 
+from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.evaluation import VALIDATE_STREAM, make_rng
 from fsa_evolve.fsa import CompiledFsa
 from fsa_evolve.fsa_io import load_fsa
@@ -20,7 +21,8 @@ from fsa_evolve.tasks.manipulation import SymbolicWorld
 
 
 def judge(fsa_path: str, report_path: str) -> dict:
-    report = json.load(open(report_path))
+    with open(report_path) as handle:
+        report = json.load(handle)
     task = get_task(report["task"])
     make = task.make_world
     compiled = CompiledFsa(load_fsa(fsa_path, task.library.specs), task.library)
@@ -42,7 +44,15 @@ def main() -> int:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
     for fsa_path, report_path in zip(args[::2], args[1::2]):
-        print(json.dumps(judge(fsa_path, report_path)))
+        try:
+            print(json.dumps(judge(fsa_path, report_path)))
+        except FsaEvolveError as exc:
+            print(f"symbolic_on_validation: error: {exc}", file=sys.stderr)
+            return 2
+        except (OSError, ValueError, KeyError, TypeError) as exc:
+            print(f"symbolic_on_validation: error: {report_path}: not a readable 'fsa-evolve validate --json' report "
+                  f"({type(exc).__name__}: {exc})", file=sys.stderr)
+            return 2
     return 0
 
 

@@ -46,7 +46,6 @@ class MasterWatch:
         self.on_restart = on_restart
         self.period = period
         self.timeout = timeout
-        self.restarts = 0  # times this node registered again
         self.pid = self._pid()
         self._stop = threading.Event()
         rospy.on_shutdown(self._stop.set)
@@ -71,15 +70,13 @@ class MasterWatch:
                 rospy.logwarn("master watch: registering again failed (%s); will retry", exc)
                 continue
             self.pid = pid
-            self.restarts += 1
             rospy.logwarn("master watch: the ROS master restarted (pid %s); registered again", pid)
             if self.on_restart is not None:
                 self.on_restart()
 
     def register_again(self) -> None:
-        master = _proxy(rosgraph.get_master_uri(), self.timeout)
-        node = _proxy(rospy.get_node_uri(), self.timeout)
         caller, uri = rospy.get_caller_id(), rospy.get_node_uri()
+        master, node = _proxy(rosgraph.get_master_uri(), self.timeout), _proxy(uri, self.timeout)
         for name, data_type in get_topic_manager().get_publications():
             master.registerPublisher(caller, name, data_type, uri)
         for name, data_type in get_topic_manager().get_subscriptions():
