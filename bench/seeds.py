@@ -1,6 +1,6 @@
 """The many-seed experiments of the README: evolve a task with seeds 1..N, then report.
 
-    python bench/seeds.py reach [--seeds 10] [--parallel 2] [--drake 40] [--out bench/results/seeds]
+    python bench/seeds.py reach [--seeds 10] [--parallel 2] [--drake 40] [--out bench/results/seeds] [--config FILE]
 
 Each run is ``fsa-evolve evolve --task T --seed S --out OUT/T-sS`` as a subprocess (a run that
 finished earlier is kept, one that did not is resumed), ``--parallel`` at a time; then
@@ -19,11 +19,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def evolve(task: str, seed: int, out: Path) -> Path:
+def evolve(task: str, seed: int, out: Path, config: str | None = None) -> Path:
     run = out / f"{task}-s{seed}"
     if (run / "summary.json").is_file():
         return run
     args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", task, "--seed", str(seed), "--out", str(run)]
+    if config is not None:
+        args += ["--config", config]
     if (run / "checkpoint.json").is_file():
         args.append("--resume")
     with open(out / f"{task}-s{seed}.log", "w") as log:
@@ -39,11 +41,12 @@ def main() -> int:
     parser.add_argument("--drake", type=int, default=0, help="Drake scenarios per best FSA in the report")
     parser.add_argument("--workers", type=int, default=2, help="processes of the report's evaluations")
     parser.add_argument("--out", default=str(ROOT / "bench" / "results" / "seeds"))
+    parser.add_argument("--config", help="evolution settings (YAML) for every run; default the task's")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with ThreadPoolExecutor(args.parallel) as pool:
-        runs = list(pool.map(lambda s: evolve(args.task, s, out), range(1, args.seeds + 1)))
+        runs = list(pool.map(lambda s: evolve(args.task, s, out, args.config), range(1, args.seeds + 1)))
     report = out / f"{args.task}-report"
     subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
                     "--drake", str(args.drake), "--workers", str(args.workers)], check=True)

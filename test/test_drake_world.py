@@ -42,6 +42,17 @@ def test_drake_base_motion_stops_at_the_table() -> None:
     assert w.collisions == 1
 
 
+def test_the_arm_still_works_with_the_base_stopped_at_the_table() -> None:
+    # Driven into the table, the base stops with its torso column 0 to 2 cm from the edge; IK
+    # once kept 5 mm clearance from the column too, and then reached nothing at all from there.
+    w = drake_world(m.box("object", 0.92, -0.20), robot=(0.008, 0.0))  # checked every 2 cm: stops at 0.348
+    bb: dict = {}
+    assert act("move_base", (1.0, 0.5), w, bb) == "collided"
+    assert w.table().near_x == pytest.approx(0.05)
+    assert act("detect", (), w, bb) == "succeeded"
+    assert act("push", (0.5,), w, bb) == "succeeded", w.events
+
+
 def test_a_drake_push_in_reach_moves_the_object_and_a_missed_aim_does_not() -> None:
     w = drake_world(m.box("object", 0.60, -0.20))  # the robot at the origin: the table 0.40 m ahead
     bb: dict = {}

@@ -119,6 +119,20 @@ def filter_self_collisions(plant: MultibodyPlant, scene_graph: SceneGraph, model
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geometries))
 
 
+def ignore_torso_at_table(plant: MultibodyPlant, scene_graph: SceneGraph, model: ModelInstanceIndex) -> None:
+    """For IK: no clearance between the torso column and the table (the world's geometry).
+
+    The column stands on the base, so its distance from the table is the base's doing, never
+    the arm's: the base motion stops it at first contact (``BaseMotion``), 0 to 2 cm from the
+    edge, and with IK's 5 mm clearance applied to it no pose at all was reachable from there
+    (the column is 0 mm from the table with its edge 5 cm ahead of the base). Only IK models
+    do this; the base motion still checks the column against the table.
+    """
+    torso = plant.CollectRegisteredGeometries([plant.GetBodyByName("torso_lift_link", model)])
+    table = plant.CollectRegisteredGeometries([plant.world_body()])
+    scene_graph.collision_filter_manager().Apply(CollisionFilterDeclaration().ExcludeBetween(torso, table))
+
+
 def add_table(plant: MultibodyPlant, table: TableSpec, X_WB: RigidTransform | None = None) -> None:
     X_WB = X_WB or RigidTransform()
     X_WT = X_WB @ table.X_BT()
@@ -163,6 +177,8 @@ class Pr2Kinematics:
             add_table(self.plant, table)
         self.plant.Finalize()
         filter_self_collisions(self.plant, self.scene_graph, self.model)
+        if table is not None:
+            ignore_torso_at_table(self.plant, self.scene_graph, self.model)
         self.diagram = builder.Build()
         self.context = self.diagram.CreateDefaultContext()
         self.plant_context = self.plant.GetMyContextFromRoot(self.context)
@@ -275,5 +291,6 @@ class Pr2Kinematics:
 
 
 __all__ = ["Pr2Kinematics", "TableSpec", "IkResult", "add_pr2", "add_table", "filter_self_collisions",
+           "ignore_torso_at_table",
            "ARM", "TORSO", "FINGERS", "TOOL", "MODEL_PATH", "BASE_LINK_HEIGHT", "RigidTransform",
            "RotationMatrix"]
