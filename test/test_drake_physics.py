@@ -7,7 +7,9 @@ import pytest
 pytest.importorskip("pydrake")
 import numpy as np  # noqa: E402
 
-from fsa_evolve.drake.physics import BaseMotion, Item, simulate_grasp_and_place, simulate_push  # noqa: E402
+from fsa_evolve.drake.physics import (BaseMotion, Item, simulate_grasp_and_place, simulate_place,  # noqa: E402
+                                      simulate_push)
+from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 
 
 def test_a_push_in_reach_moves_the_box_forward_upright() -> None:
@@ -39,6 +41,17 @@ def test_a_grasp_and_place_stacks_one_box_on_the_other() -> None:
     assert result.outcome == "succeeded", result
     assert result.lifted and result.stacked
     assert result.offset < 0.04 and result.tilt < 0.1
+
+
+def test_a_box_carried_a_metre_with_the_tool_leaning_stays_upright_and_stacks() -> None:
+    # A validation trial: the tool leans 11 degrees at the start; a box put in the hand square
+    # to the world there was twisted 42 degrees by the fingers and fell off the other box.
+    small = Item(depth=0.05, width=0.05, height=0.08, mass=0.2, friction=0.8)
+    large = Item(depth=0.10, width=0.10, height=0.06, mass=1.5, friction=0.8)
+    result = simulate_place((0.546, 0.244), (0.429, -0.757), top=small, bottom=large, table=TableSpec(near_x=0.26),
+                            aim_place=(0.427, -0.756))
+    assert result.outcome == "succeeded", result
+    assert result.tilt < 0.1 and result.offset < 0.02
 
 
 def test_a_box_wider_than_the_open_gripper_is_not_lifted() -> None:

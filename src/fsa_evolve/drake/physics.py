@@ -17,8 +17,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, TableSpec, add_pr2, add_table,
-                                  filter_self_collisions)
+from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, RotationMatrix, TableSpec, add_pr2,
+                                  add_table, filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
 from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, PUSH_BACKOFF, carry_height,
@@ -455,6 +455,19 @@ def simulate_grasp_and_place(
                    sim_seconds=end_time, started=started)
 
 
+def in_hand(item: Item) -> RigidTransform:
+    """The pose of a held item in the tool frame, as a grasp from above leaves it: upright
+    along the approach (the tool's x axis, pointing down), its faces square to the fingers
+    (which close along the tool's y axis), the fingertips ``GRIP_DEPTH`` below its top.
+
+    Not upright in the world: the tool may lean up to 0.2 rad and turn freely about its
+    approach. An item put in the hand square to the world instead met the fingers at that
+    lean and turn, and the closing fingers twisted it (30 to 45 degrees, then it fell off
+    the other one when placed)."""
+    R_TI = RotationMatrix(np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]))
+    return RigidTransform(R_TI, [item.height / 2 - GRIP_DEPTH, 0.0, 0.0])
+
+
 def simulate_place(
     held: tuple[float, float],
     place: tuple[float, float],
@@ -493,7 +506,7 @@ def simulate_place(
     end_time = schedule[-1][0] + 0.5
     items = {"top": top, "bottom": bottom}
     scene = Scene.build(table, items, schedule, kin.joints, time_step)
-    poses = {"top": RigidTransform([*held, carry_z - top.height / 2 + GRIP_DEPTH]),
+    poses = {"top": kin.fk(path[0][0], frame="base_footprint") @ in_hand(top),
              "bottom": RigidTransform([*place, table.height + bottom.height / 2])}
     grip = min(top.width, top.depth) / 2
     at_start, final = scene.run(schedule, poses, [settled, end_time], fingers=grip)
