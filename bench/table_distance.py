@@ -4,7 +4,8 @@ Run inside `. ./env.sh` as `python bench/table_distance.py [--cells 30] [--dista
 For each mode (push, top grasp, the tool pointing down at 0.95 m) it draws ``--cells`` cells
 the shipped map calls reachable, asks IK for each again with the table's edge at each
 distance ahead of the base, and prints how many stay reachable. The map is built with the
-edge 0.40 m ahead; a base stopped by the table has it 0.04 to 0.06 m ahead. Writes
+edge 0.40 m ahead; a base stopped by the table has it 0.04 m ahead (symbolic world) or 0.05
+to 0.07 m (Drake's base motion, checked every 2 cm). Writes
 bench/results/table_distance.json. Figures are reported, never asserted.
 """
 
@@ -19,6 +20,8 @@ from pathlib import Path
 import numpy as np
 
 os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
+
+from bench_engine import machine  # noqa: E402
 
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.reachability import ObjectSpec, query, query_down  # noqa: E402
@@ -61,8 +64,9 @@ def main() -> int:
             row[mode] = ok
         results[f"{d:.2f}"] = row
         print(f"{d:>15.2f} m | " + " | ".join(f"{row[mode]:>5} / {len(picks[mode]):<2}" for mode in grids), flush=True)
-    report = {"cells_per_mode": args.cells, "seed": args.seed, "reachable_at_0.40": "all, by the map",
-              "still_reachable": results, "seconds": round(time.perf_counter() - started, 1)}
+    report = {"machine": machine(), "cells_per_mode": args.cells, "seed": args.seed,
+              "reachable_at_0.40": "all, by the map", "still_reachable": results,
+              "seconds": round(time.perf_counter() - started, 1)}
     out = ROOT / "bench" / "results" / "table_distance.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=1))

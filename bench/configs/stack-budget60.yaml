@@ -1,21 +1,3 @@
-# The stack settings with a 60-step budget (python bench/seeds.py stack --config bench/configs/stack-budget60.yaml).
-# These are the task's built-in defaults written out; flags such as --population override them.
-population: 100
-generations: 300
-elitism: 2
-selection: tournament      # or roulette
-tournament_size: 3
-trials: 20                 # scenarios per evaluation; fresh ones every generation
-budget: 60                 # steps per episode before 'timeout'
-initial_states: 12
-max_states: 40
-p_crossover: 0.2
-p_add_node: 0.2
-p_delete_node: 0.1
-p_mutate_node: 0.1
-p_big_change: 0.25
-p_new_start: 0.05
-sigma: 0.05
-size_penalty: 0.002        # fitness added per state
-target_fitness: 0.03       # must also hold on 100 fresh scenarios before the run stops
-stall_generations: 150
+# The stack task with a 60-step budget (python bench/seeds.py stack --config bench/configs/stack-budget60.yaml);
+# every other setting is the task's default (config/stack.yaml).
+budget: 60

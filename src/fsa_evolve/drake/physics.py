@@ -462,8 +462,8 @@ def in_hand(item: Item) -> RigidTransform:
 
     Not upright in the world: the tool may lean up to 0.2 rad and turn freely about its
     approach. An item put in the hand square to the world instead met the fingers at that
-    lean and turn, and the closing fingers twisted it (30 to 45 degrees, then it fell off
-    the other one when placed)."""
+    lean and turn, and the closing fingers twisted it (a box by 42 degrees in a validation
+    trial; it fell off the other one when placed)."""
     R_TI = RotationMatrix(np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]))
     return RigidTransform(R_TI, [item.height / 2 - GRIP_DEPTH, 0.0, 0.0])
 
