@@ -39,6 +39,21 @@ def test_the_stack_task_offers_the_reach_fsa_and_the_flat_one_does_not() -> None
     assert "fsa:reach.yaml" in get_task("stack").library
     assert "fsa:reach.yaml" not in get_task("stack_flat").library
     assert set(get_task("stack_flat").library.names) < set(get_task("stack").library.names)
+    assert set(get_task("stack_approach").library.names) - set(get_task("stack").library.names) == {"approach"}
+
+
+def test_with_approach_a_hand_made_fsa_stacks_almost_always() -> None:
+    """The ceiling of stack_approach's skills: the 8-state FSA of bench/stack_by_hand.yaml.
+    It fails only on long runs of bad luck (all timeouts); any FSA is held to its score."""
+    task = get_task("stack_approach")
+    compiled = CompiledFsa(load_fsa(ROOT / "bench" / "stack_by_hand.yaml", task.library.specs), task.library)
+    outcomes = []
+    for k in range(200):
+        world = task.make_world(make_rng(12, k))
+        episode = compiled.run(world, rng=make_rng(12, k, 1), budget=40)
+        outcomes.append((task.score(world, episode)[1], episode.outcome))
+    assert sum(ok for ok, _ in outcomes) >= 196
+    assert {outcome for ok, outcome in outcomes if not ok} <= {"timeout"}
 
 
 def test_an_fsa_skill_may_not_call_fsa_skills(tmp_path: Path) -> None:

@@ -49,8 +49,14 @@ def _stack_flat() -> Task:
     return make_task(reuse=False)
 
 
+def _stack_approach() -> Task:
+    from fsa_evolve.tasks.stack import make_task
+
+    return make_task(reuse=True, approach=True)
+
+
 _FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach, "stack": _stack,
-                                             "stack_flat": _stack_flat}
+                                             "stack_flat": _stack_flat, "stack_approach": _stack_approach}
 _CACHE: dict[str, Task] = {}
 
 

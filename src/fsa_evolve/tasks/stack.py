@@ -7,7 +7,9 @@ on, or in, the other after settling) and the FSA ends with ``succeeded``.
 
 Two variants make the paper's argument for reuse: ``stack`` may call the evolved reach FSA
 as a skill (``fsa:reach.yaml``, the file shipped in ``config/fsa``); ``stack_flat`` has the
-same skills without it, so it must evolve its own way of moving to the objects.
+same skills without it, so it must evolve its own way of moving to the objects. Neither has
+a hand-made motion. ``stack_approach`` is ``stack`` plus ``approach`` (the base motion
+relative to a detected object): every skill of the world that stacking can use.
 """
 
 from __future__ import annotations
@@ -71,19 +73,28 @@ def _gap(world: SymbolicWorld, name: str) -> float:
 # 0 and the GA latched on to such luck (10 seeds: 82-96 % on 200 scenarios); 20 halves that noise.
 DEFAULTS = {"population": 100, "trials": 20, "budget": 40, "target_fitness": 0.03,
             "stall_generations": 150, "generations": 300}
+# With approach a 4-state loop stacks 95 to 99 %, and the GA finds one in 10 to 90
+# generations: at 0.03 the stop rule (at most 3 failures in 100) let the 95 % ones through.
+# 0.015 asks for at most one failure in 100 confirmation scenarios.
+APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015}
 
 
-def make_task(reuse: bool = True) -> Task:
-    skills = library(FLAT_SKILLS)
+def make_task(reuse: bool = True, approach: bool = False) -> Task:
+    skills = library(FLAT_SKILLS + (("approach",) if approach else ()))
     if reuse:
         inner = library(("detect", "nn_move", "check_reachable", "push"))
         skills = type(skills).of([*skills.skills.values(), fsa_skill(REACH_SKILL, inner)])
+    if approach:
+        name, detail = "stack_approach", ", with the evolved reach FSA and the hand-made approach"
+    elif reuse:
+        name, detail = "stack", ", with the evolved reach FSA as a skill"
+    else:
+        name, detail = "stack_flat", ", without reusing an evolved FSA"
     return Task(
-        name="stack" if reuse else "stack_flat",
-        description=("stack one of two objects on the other" +
-                     (", with the evolved reach FSA as a skill" if reuse else ", without reusing an evolved FSA")),
+        name=name,
+        description="stack one of two objects on the other" + detail,
         library=skills,
         make_world=WorldFactory(make_scenario),
         score=score,
-        defaults=DEFAULTS,
+        defaults=APPROACH_DEFAULTS if approach else DEFAULTS,
     )
