@@ -22,6 +22,7 @@ ROOT = Path(__file__).resolve().parents[1]
 CHECK = ROOT / "test" / "rostest" / "executive_check.py"
 REACH = ROOT / "config" / "fsa" / "reach.yaml"
 STACK = ROOT / "config" / "fsa" / "stack.yaml"
+STACK_APPROACH = ROOT / "config" / "fsa" / "stack_approach.yaml"
 pytestmark = pytest.mark.ros
 
 
@@ -182,6 +183,14 @@ def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -
         seen = check(env, "run", str(STACK))
     assert seen["finished"] and seen["outcome"] in ("succeeded", "failed", "timeout"), seen
     assert any(step.startswith("fsa_reach_") for step in seen["trace"])
+
+
+def test_the_shipped_stack_approach_fsa_stacks_on_the_executive(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", "_seed:=4"), \
+            node(env, "executive.py"):
+        seen = check(env, "run", str(STACK_APPROACH))
+    assert seen["finished"] and seen["outcome"] == "succeeded", seen
+    assert seen["trace"][-1].startswith("place_1") and any(step.startswith("approach_1") for step in seen["trace"])
 
 
 def _run_once(env: dict, fsa: Path, timeout: float = 60) -> subprocess.CompletedProcess:

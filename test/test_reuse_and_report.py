@@ -131,14 +131,16 @@ def test_nn_weights_start_small() -> None:
     assert params.std() > 0.01
 
 
-def test_the_shipped_reach_fsa_is_what_its_recorded_run_evolves(tmp_path: Path) -> None:
+@pytest.mark.parametrize("name", ["reach", "stack_approach"])
+def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: str) -> None:
     """Provenance you can check: the seed in the shipped file's provenance evolves that very FSA."""
     import yaml
 
-    shipped = yaml.safe_load(REACH_FSA.read_text())
+    shipped = yaml.safe_load((ROOT / "config" / "fsa" / f"{name}.yaml").read_text())
+    assert shipped["task"] == name
     seed = shipped["provenance"]["seed"]
     out = tmp_path / "again"
-    cli("evolve", "--task", "reach", "--seed", str(seed), "--out", str(out), check=True, timeout=900)
+    cli("evolve", "--task", name, "--seed", str(seed), "--out", str(out), check=True, timeout=900)
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
 
