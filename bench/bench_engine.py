@@ -67,6 +67,9 @@ def bench_episodes(episodes: int) -> dict:
             "random_fsa_episodes_per_s": episodes / r_seconds, "random_fsa_mean_steps": r_steps / episodes}
 
 
+SHIPPED = ("reach", "stack", "stack_approach")  # the tasks with an FSA in config/fsa
+
+
 def bench_shipped(name: str, episodes: int) -> dict | None:
     """Episodes of the evolved FSA shipped for a manipulation task (config/fsa/<task>.yaml)."""
     path = ROOT / "config" / "fsa" / f"{name}.yaml"
@@ -142,7 +145,7 @@ def main() -> None:
     scale = 0.1 if args.quick else 1.0
     result = {"machine": machine(), "interpreter": bench_episodes(int(20000 * scale)),
               "capacity": bench_capacity(), "ga": [],
-              "shipped": [r for r in (bench_shipped(t, int(5000 * scale)) for t in ("reach", "stack")) if r]}
+              "shipped": [r for r in (bench_shipped(t, int(5000 * scale)) for t in SHIPPED) if r]}
     for trials in (1, 10):
         for workers in (1, 2):
             gens = max(2, int((200 if trials == 1 else 40) * scale))

@@ -244,7 +244,8 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
     assert "evolved an FSA" in done.stdout
 
 
-@pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat", "stack_approach"])
+@pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat", "stack_approach",
+                                  "stack_approach_flat"])
 def test_the_shipped_config_file_is_the_task_defaults_written_out(name: str) -> None:
     from fsa_evolve.config import EvolutionConfig, load_config_file
 

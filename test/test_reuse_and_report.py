@@ -40,6 +40,8 @@ def test_the_stack_task_offers_the_reach_fsa_and_the_flat_one_does_not() -> None
     assert "fsa:reach.yaml" not in get_task("stack_flat").library
     assert set(get_task("stack_flat").library.names) < set(get_task("stack").library.names)
     assert set(get_task("stack_approach").library.names) - set(get_task("stack").library.names) == {"approach"}
+    assert set(get_task("stack_approach").library.names) - set(get_task("stack_approach_flat").library.names) \
+        == {"fsa:reach.yaml"}
 
 
 def test_with_approach_a_hand_made_fsa_stacks_almost_always() -> None:

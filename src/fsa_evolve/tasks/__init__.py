@@ -55,8 +55,15 @@ def _stack_approach() -> Task:
     return make_task(reuse=True, approach=True)
 
 
+def _stack_approach_flat() -> Task:
+    from fsa_evolve.tasks.stack import make_task
+
+    return make_task(reuse=False, approach=True)
+
+
 _FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach, "stack": _stack,
-                                             "stack_flat": _stack_flat, "stack_approach": _stack_approach}
+                                             "stack_flat": _stack_flat, "stack_approach": _stack_approach,
+                                             "stack_approach_flat": _stack_approach_flat}
 _CACHE: dict[str, Task] = {}
 
 

@@ -9,7 +9,8 @@ Two variants make the paper's argument for reuse: ``stack`` may call the evolved
 as a skill (``fsa:reach.yaml``, the file shipped in ``config/fsa``); ``stack_flat`` has the
 same skills without it, so it must evolve its own way of moving to the objects. Neither has
 a hand-made motion. ``stack_approach`` is ``stack`` plus ``approach`` (the base motion
-relative to a detected object): every skill of the world that stacking can use.
+relative to a detected object): every skill of the world that stacking can use;
+``stack_approach_flat`` is the same without the reach FSA.
 """
 
 from __future__ import annotations
@@ -85,7 +86,8 @@ def make_task(reuse: bool = True, approach: bool = False) -> Task:
         inner = library(("detect", "nn_move", "check_reachable", "push"))
         skills = type(skills).of([*skills.skills.values(), fsa_skill(REACH_SKILL, inner)])
     if approach:
-        name, detail = "stack_approach", ", with the evolved reach FSA and the hand-made approach"
+        name = "stack_approach" if reuse else "stack_approach_flat"
+        detail = ", with the hand-made approach" + (" and the evolved reach FSA" if reuse else ", no evolved FSA")
     elif reuse:
         name, detail = "stack", ", with the evolved reach FSA as a skill"
     else:

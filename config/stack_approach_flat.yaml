@@ -1,0 +1,21 @@
+# Evolution settings for the 'stack_approach_flat' task (fsa-evolve evolve --task stack_approach_flat --config config/stack_approach_flat.yaml).
+# These are the task's built-in defaults written out; flags such as --population override them.
+population: 100
+generations: 300
+elitism: 2
+selection: tournament      # or roulette
+tournament_size: 3
+trials: 20                 # scenarios per evaluation; fresh ones every generation
+budget: 40                 # steps per episode before 'timeout'
+initial_states: 12
+max_states: 40
+p_crossover: 0.2
+p_add_node: 0.2
+p_delete_node: 0.1
+p_mutate_node: 0.1
+p_big_change: 0.25
+p_new_start: 0.05
+sigma: 0.05
+size_penalty: 0.002        # fitness added per state
+target_fitness: 0.015      # must also hold on 100 fresh scenarios before the run stops (at most one failure)
+stall_generations: 150
