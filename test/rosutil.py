@@ -14,10 +14,13 @@ from pathlib import Path
 from typing import Iterator
 
 
-def free_port() -> int:
+def socket_free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         return sock.getsockname()[1]
+
+
+free_port = socket_free_port  # a test swaps it to hand out a taken port first
 
 
 def stop_group(proc: subprocess.Popen, timeout: float = 10) -> None:
@@ -52,6 +55,13 @@ def master_is_up(uri: str) -> bool:
         socket.setdefaulttimeout(old)
 
 
+class RoscoreFailed(RuntimeError):
+    """roscore exited, or its master did not answer in time. Once in CI roscore exited with
+    status 1 at start: most likely roslaunch's "could not contact master", when its master cannot
+    come up on the port within 10 s (a port taken since it was found free is one way; a test
+    takes one). roscore.out in ROS_HOME keeps what it said."""
+
+
 class Roscore:
     """A roscore on a fixed port that a test can kill and start again (nodes keep their URI)."""
 
@@ -66,14 +76,20 @@ class Roscore:
         self.proc: subprocess.Popen | None = None
 
     def start(self) -> None:
-        self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=subprocess.DEVNULL,
-                                     stderr=subprocess.DEVNULL, start_new_session=True)
+        home = Path(self.env["ROS_HOME"])
+        home.mkdir(parents=True, exist_ok=True)
+        log = home / "roscore.out"
+        with open(log, "ab") as out:
+            self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=out,
+                                         stderr=subprocess.STDOUT, start_new_session=True)
         deadline = time.monotonic() + self.timeout
         while not master_is_up(self.env["ROS_MASTER_URI"]):
             if self.proc.poll() is not None:
-                raise RuntimeError(f"roscore exited with status {self.proc.returncode}")
+                lines = log.read_text(errors="replace").strip().splitlines()
+                raise RoscoreFailed(f"roscore on port {self.port} exited with status {self.proc.returncode}: "
+                                    f"{lines[-1] if lines else 'no output'} (see {log})")
             if time.monotonic() > deadline:
-                raise RuntimeError(f"roscore did not answer on port {self.port} within {self.timeout} s")
+                raise RoscoreFailed(f"roscore did not answer on port {self.port} within {self.timeout} s (see {log})")
             time.sleep(0.1)
 
     def kill(self) -> None:
@@ -95,9 +111,9 @@ class Roscore:
                 raise RuntimeError(f"the master on port {self.port} outlived SIGKILL by {self.timeout} s")
             time.sleep(0.1)
 
-    def stop(self) -> None:
+    def stop(self, timeout: float = 10) -> None:
         if self.proc is not None:
-            stop_group(self.proc)
+            stop_group(self.proc, timeout)
             self.proc = None
 
 
@@ -107,7 +123,15 @@ def roscore(home: Path, timeout: float = 30, *, handle: list | None = None) -> I
     (``handle``, if given, receives the ``Roscore`` so a test can restart it)."""
     core = Roscore(home, timeout)
     try:
-        core.start()
+        for attempt in range(3):  # a port found free may be taken before roscore binds it: take another
+            try:
+                core.start()
+                break
+            except RoscoreFailed:
+                core.stop(timeout=2)  # a roscore whose master failed may not heed SIGINT
+                if attempt == 2:
+                    raise
+                core = Roscore(home, timeout)
         if handle is not None:
             handle.append(core)
         yield core.env

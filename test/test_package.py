@@ -127,3 +127,23 @@ def test_a_two_line_script_can_start_worker_processes(tmp_path) -> None:
                           capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
     assert (out / "best.yaml").is_file()
+
+
+@pytest.mark.ros
+def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path, monkeypatch) -> None:
+    """The tests' own roscore (rosutil) survives a port taken between choosing and binding it."""
+    import socket
+
+    import rosutil
+    from rosutil import master_is_up
+
+    with socket.socket() as squatter:
+        squatter.bind(("127.0.0.1", 0))
+        squatter.listen(1)
+        taken = squatter.getsockname()[1]
+        ports = iter([taken])
+        monkeypatch.setattr(rosutil, "free_port", lambda: next(ports, None) or rosutil.socket_free_port())
+        with roscore(tmp_path / "ros", timeout=5) as env:
+            assert env["ROS_MASTER_URI"] != f"http://127.0.0.1:{taken}"
+            assert master_is_up(env["ROS_MASTER_URI"])
+    assert (tmp_path / "ros" / "roscore.out").read_text().count("started roslaunch server") == 2  # two tries
