@@ -74,9 +74,9 @@ def _gap(world: SymbolicWorld, name: str) -> float:
 # 0 and the GA latched on to such luck (10 seeds: 82-96 % on 200 scenarios); 20 halves that noise.
 DEFAULTS = {"population": 100, "trials": 20, "budget": 40, "target_fitness": 0.03,
             "stall_generations": 150, "generations": 300}
-# With approach a 4-state loop stacks 95 to 99 %, and the GA finds one in 10 to 90
-# generations: at 0.03 the stop rule (at most 3 failures in 100) let the 95 % ones through.
-# 0.015 asks for at most one failure in 100 confirmation scenarios.
+# With approach, 4-state loops stack 95 to 99 % and the GA finds them within tens of
+# generations; at 0.03 the stop rule (at most 3 failures in 100) let a 95 % one through after
+# 13 generations (a pilot). 0.015 asks for at most one failure in 100 confirmation scenarios.
 APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015}
 
 
