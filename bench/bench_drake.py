@@ -83,11 +83,11 @@ def main() -> None:
         print(f"  {mode:<11} median {row['median_ms']:.1f} ms, p95 {row['p95_ms']:.1f} ms "
               f"({row['reachable']:.0%} reachable)")
     p = result["push"]
-    print(f"push (SAP, 2 ms steps, IK path included): {p['wall_per_sim_second']:.2f} wall s per simulated s "
-          f"over {p['runs']} pushes ({p['succeeded']} succeeded)")
+    print(f"push (lagged contact, 2 ms steps, IK path included): {p['wall_per_sim_second']:.2f} wall s per "
+          f"simulated s over {p['runs']} pushes ({p['succeeded']} succeeded)")
     g = result["grasp_place"]
-    print(f"grasp and place (SAP, 1 ms steps, IK path included): {g['wall_per_sim_second']:.2f} wall s per "
-          f"simulated s over {g['runs']} runs ({g['succeeded']} stacked)")
+    print(f"grasp and place (lagged contact, 1 ms steps, IK path included): {g['wall_per_sim_second']:.2f} wall s "
+          f"per simulated s over {g['runs']} runs ({g['succeeded']} stacked)")
     m = result["map"]
     print(f"shipped reachability map: built in {m['build_seconds']} s on {m['build_workers']} workers, "
           f"step {m['step']} m, held-out agreement {m['check']['agreement']:.1%}")

@@ -1,4 +1,4 @@
-"""Pushing physics in Drake (SAP): a push in reach moves the box, one out of reach is refused."""
+"""Drake physics: pushes, grasps and places, the base meeting the table, objects standing near its edge."""
 
 from __future__ import annotations
 
@@ -112,3 +112,23 @@ def test_a_cylinder_can_be_pushed() -> None:
 def test_an_unknown_item_kind_is_refused() -> None:
     with pytest.raises(ValueError, match="unknown item kind 'sphere'; kinds: box, cylinder, bottle, bag"):
         Item(kind="sphere")
+
+
+@pytest.mark.parametrize("kind, size", [("cylinder", (0.11, 0.11, 0.06)), ("box", (0.10, 0.10, 0.06)),
+                                        ("bag", (0.14, 0.14, 0.10))])
+def test_an_object_standing_near_the_table_edge_stays_there(kind: str, size: tuple) -> None:
+    """With SAP contact a cylinder whose rim stood 1.5 cm from the table's edge crept to it and
+    fell off within 2 s, the robot standing still: most of the stack FSAs' Drake failures."""
+    from pydrake.math import RigidTransform
+
+    from fsa_evolve.drake.physics import Scene, kinematics
+
+    table = TableSpec(near_x=0.39)
+    still = np.zeros(len(kinematics(table).joints))
+    schedule = [(0.0, still, 0.04), (3.0, still, 0.04)]
+    things = {"top": Item(0.05, 0.05, 0.08, kind="box", mass=0.2), "bottom": Item(*size, kind=kind, mass=1.5)}
+    scene = Scene.build(table, things, schedule, kinematics(table).joints, 0.001)
+    start = [0.39 + size[0] / 2 + 0.015, 0.44, table.height + size[2] / 2]
+    poses = {"top": RigidTransform([0.65, -0.5, table.height + 0.04]), "bottom": RigidTransform(start)}
+    end = scene.run(schedule, poses, [3.0])[0]["bottom"].translation()
+    assert np.linalg.norm(end[:2] - start[:2]) < 0.005 and abs(end[2] - start[2]) < 0.01, end

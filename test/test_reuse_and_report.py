@@ -157,3 +157,17 @@ def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks() -> None:
         world = stack.make_world(make_rng(11, k))
         wins += stack.score(world, compiled.run(world, rng=make_rng(11, k, 1), budget=40))[1]
     assert wins >= 85
+
+
+def test_a_perfect_or_null_score_has_its_interval_end_at_the_rate_and_plots(tmp_path: Path) -> None:
+    """50 of 50 in Drake once crashed the report's bar chart after 15 minutes of validation:
+    the Wilson bound came out 0.9999999999999999, so the error bar was negative."""
+    from fsa_evolve.evaluation import wilson_interval
+    from fsa_evolve.report import plot_backends
+
+    for n in (1, 7, 50, 200, 395):
+        assert wilson_interval(n, n)[1] == 1.0 and wilson_interval(0, n)[0] == 0.0
+    group = [{"seed": 1, "symbolic": {"successes": 395, "trials": 395}, "validation": {"successes": 50, "trials": 50}},
+             {"seed": 2, "symbolic": {"successes": 0, "trials": 395}, "validation": None}]
+    out = plot_backends(group, tmp_path / "backends.png", title="all or nothing")
+    assert out.stat().st_size > 1000

@@ -1,6 +1,6 @@
 """Manipulation physics: the PR2's gripper, driven along IK paths by joint PD control, pushes
-a box across the table, or grasps one, lifts it and places it on another, in a discrete SAP
-contact simulation.
+a box across the table, or grasps one, lifts it and places it on another, in a discrete
+contact simulation (Drake's "lagged" approximation; see CONTACT_APPROXIMATION on why not SAP).
 
 The arm is gravity-compensated (its gravity is off, as on the real PR2's controllers); the
 boxes and the table feel gravity and friction. Outcomes come from the boxes' poses: a push
@@ -201,6 +201,12 @@ def _follow(schedule: list[tuple[float, np.ndarray, float]], segment: list[np.nd
     return schedule[-1][0]
 
 
+# Drake's discrete contact solver. With "sap", a cylinder standing on the table with its rim
+# within about 2 cm of the edge creeps to the edge and falls off on its own within 2 s (point
+# contact, no robot needed; a test shows it stays now); "lagged" keeps it where it stands.
+CONTACT_APPROXIMATION = "lagged"
+
+
 @dataclass
 class Scene:
     """The PR2 welded at the origin, a table, and free boxes, ready to follow a schedule."""
@@ -217,7 +223,8 @@ class Scene:
         """``schedule``: (time, joints, finger opening per side) knots, held linearly in between."""
         builder = DiagramBuilder()
         plant, scene_graph = AddMultibodyPlant(
-            MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="sap"), builder)
+            MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation=CONTACT_APPROXIMATION),
+            builder)
         model = add_pr2(plant, X_WB=RigidTransform())
         add_table(plant, table)
         # The floor is a large slab, not a HalfSpace (which Drake warns about on every build).

@@ -7,7 +7,7 @@ them, are the same on both backends; what differs is what decides an outcome:
 - ``move_base``: the base follows the (noisy) motion on its planar joint and stops at its
   first contact with the table, checked on the model's collision geometry.
 - ``check_reachable``: IK on the robot model for the pose seen, with the table where it is.
-- ``push``: a SAP contact simulation of the gripper pushing the object, aimed at where the
+- ``push``: a contact simulation of the gripper pushing the object, aimed at where the
   robot believes the object is; the object's resulting pose decides.
 - ``grasp``: a simulation of closing the fingers and lifting; ``place``: one that starts with
   the object in the closed hand at carrying height (where the grasp left it, relative to
