@@ -36,8 +36,8 @@ states:
       0.41351066099626427, 0.5110867012103473, 0.5684530503693527, 0.48911933861917173, 0.4224084624051845]
     transitions: {collided: detect_1, failed: grasp_1, succeeded: fsa_reach_1}
 provenance: {package_version: 0.1.0, task: stack, seed: 8, generation: 70, fitness: 0.01, final: true,
-  stop_reason: target, confirmed_success_rate: 0.95, confirmed_trials: 100,
-  settings: 'config/stack.yaml (20 trials per evaluation, stall 150)', evolved_with: 'reachability map v1',
-  symbolic_success_395: 0.906, symbolic_success_200: 0.90, symbolic_success_395_map_v1: 0.972,
-  symbolic_success_200_map_v1: 0.965, drake_success_50: 0.96,
-  chosen: 'the best in Drake of the 5 of 10 seeds validated there (seeds 1, 2, 7, 8, 9: 90, 82, 88, 96, 82 %)'}
+  stop_reason: target, confirmed_success_rate: 0.95, confirmed_trials: 100, settings: 'config/stack.yaml
+    (20 trials per evaluation, stall 150)', evolved_with: reachability map v1, symbolic_success_395: 0.906,
+  symbolic_success_200: 0.9, symbolic_success_395_map_v1: 0.972, symbolic_success_200_map_v1: 0.965, drake_success_50: 0.96,
+  chosen: 'the best in Drake of the 5 of 10 seeds validated there (seeds 1, 2, 7, 8, 9: 90, 82, 88, 96,
+    82 %)', drake_success_50_lagged_contact: 1.0, drake_contact_of_drake_success_50: sap}

@@ -24,4 +24,4 @@ provenance: {package_version: 0.1.0, task: stack_approach, seed: 8, generation: 
   stop_reason: target, confirmed_success_rate: 0.99, confirmed_trials: 100, settings: 'config/stack_approach.yaml
     (20 trials per evaluation, target 0.015, stall 150)', evolved_with: reachability map v2, symbolic_success_395: 0.982,
   symbolic_success_200: 0.99, drake_success_50: 0.98, chosen: 'the best in Drake of 10 seeds (90 to 98
-    %), also at least 98 % on 200 symbolic scenarios'}
+    %), also at least 98 % on 200 symbolic scenarios', drake_success_200_lagged_contact: 0.995, drake_contact_of_drake_success_50: sap}
