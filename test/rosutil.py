@@ -14,13 +14,10 @@ from pathlib import Path
 from typing import Iterator
 
 
-def socket_free_port() -> int:
+def free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         return sock.getsockname()[1]
-
-
-free_port = socket_free_port  # a test swaps it to hand out a taken port first
 
 
 def stop_group(proc: subprocess.Popen, timeout: float = 10) -> None:

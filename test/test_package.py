@@ -141,8 +141,8 @@ def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path
         squatter.bind(("127.0.0.1", 0))
         squatter.listen(1)
         taken = squatter.getsockname()[1]
-        ports = iter([taken])
-        monkeypatch.setattr(rosutil, "free_port", lambda: next(ports, None) or rosutil.socket_free_port())
+        ports, real = iter([taken]), rosutil.free_port
+        monkeypatch.setattr(rosutil, "free_port", lambda: next(ports, None) or real())
         with roscore(tmp_path / "ros", timeout=5) as env:
             assert env["ROS_MASTER_URI"] != f"http://127.0.0.1:{taken}"
             assert master_is_up(env["ROS_MASTER_URI"])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -37,33 +38,16 @@ def _reach() -> Task:
     return make_task()
 
 
-def _stack() -> Task:
+def _stack(reuse: bool, approach: bool) -> Task:
     from fsa_evolve.tasks.stack import make_task
 
-    return make_task(reuse=True)
+    return make_task(reuse=reuse, approach=approach)
 
 
-def _stack_flat() -> Task:
-    from fsa_evolve.tasks.stack import make_task
-
-    return make_task(reuse=False)
-
-
-def _stack_approach() -> Task:
-    from fsa_evolve.tasks.stack import make_task
-
-    return make_task(reuse=True, approach=True)
-
-
-def _stack_approach_flat() -> Task:
-    from fsa_evolve.tasks.stack import make_task
-
-    return make_task(reuse=False, approach=True)
-
-
-_FACTORIES: dict[str, Callable[[], Task]] = {"grasp": _grasp, "reach": _reach, "stack": _stack,
-                                             "stack_flat": _stack_flat, "stack_approach": _stack_approach,
-                                             "stack_approach_flat": _stack_approach_flat}
+_FACTORIES: dict[str, Callable[[], Task]] = {
+    "grasp": _grasp, "reach": _reach,
+    "stack": partial(_stack, True, False), "stack_flat": partial(_stack, False, False),
+    "stack_approach": partial(_stack, True, True), "stack_approach_flat": partial(_stack, False, True)}
 _CACHE: dict[str, Task] = {}
 
 

@@ -85,16 +85,10 @@ def make_task(reuse: bool = True, approach: bool = False) -> Task:
     if reuse:
         inner = library(("detect", "nn_move", "check_reachable", "push"))
         skills = type(skills).of([*skills.skills.values(), fsa_skill(REACH_SKILL, inner)])
-    if approach:
-        name = "stack_approach" if reuse else "stack_approach_flat"
-        detail = ", with the hand-made approach" + (" and the evolved reach FSA" if reuse else ", no evolved FSA")
-    elif reuse:
-        name, detail = "stack", ", with the evolved reach FSA as a skill"
-    else:
-        name, detail = "stack_flat", ", without reusing an evolved FSA"
     return Task(
-        name=name,
-        description="stack one of two objects on the other" + detail,
+        name="stack" + ("_approach" if approach else "") + ("" if reuse else "_flat"),
+        description=("stack one of two objects on the other" + (", with the hand-made approach" if approach else "")
+                     + (", with the evolved reach FSA as a skill" if reuse else ", without reusing an evolved FSA")),
         library=skills,
         make_world=WorldFactory(make_scenario),
         score=score,
