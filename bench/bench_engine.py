@@ -10,7 +10,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import time
 from pathlib import Path
 
@@ -22,21 +21,10 @@ from fsa_evolve.fsa import CompiledFsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.genome import genome_to_fsa, random_genome
 from fsa_evolve.tasks import get_task
+from record import machine
 
 ROOT = Path(__file__).resolve().parents[1]
 ORIGINAL_EVALS_PER_S = 154.0  # prior_art.md: Graph-Evolve, stacking, one trial, Python 2.7, one process
-
-
-def machine() -> dict:
-    cpu = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version()}
 
 
 def bench_episodes(episodes: int) -> dict:

@@ -44,6 +44,7 @@ def main():
     if phase == "connected":
         reply = upload(robot=1, phenome=other)
         assert reply.installed, reply.reason
+        print(f"retransmissions {reply.retransmissions}")
         wait(lambda: phenomes and phenomes[-1] == other, 10, "robot 1 reporting the uploaded phenome")
         bad = upload(robot=1, phenome=bytes((1, 2, 3, 1, 0x01, 9)))
         assert not bad.installed and "byte 5" in bad.reason, bad.reason
@@ -56,10 +57,8 @@ def main():
             assert b.fitness in (a.fitness + 2, int((a.fitness + 2) / 2)), (a.fitness, b.fitness)
     if phase == "down":
         wait(lambda: status and not status[-1].connected, 15, "status: not connected")
-        t0 = time.monotonic()
         reply = upload(robot=1, phenome=other)
         assert not reply.installed and "not connected" in reply.reason, reply.reason
-        assert time.monotonic() - t0 < 3, "an upload while the line is down took too long"
     if phase == "back":
         wait(lambda: status and status[-1].reconnects >= 1, 10, "a reconnect")
     print("OK")

@@ -12,9 +12,11 @@ perform, the fitness it would score): the paper's proposal of feeding real senso
 the evaluation of automata in simulation (open loop: the real robot's own automaton moves it).
 
 Parameters: ``~port`` (required), ``~baud`` (115200), ``~reconnect_period`` (1 s),
-``~upload_timeout`` (5 s), ``~status_period`` (0.5 s), ``~record_dir`` (off). A line that goes
-down is reopened every ``reconnect_period`` until it comes back; meanwhile uploads fail at once
-with the reason.
+``~upload_timeout`` (10 s: the most an upload may take, retransmissions included),
+``~upload_first_wait`` (0.1 s) and ``~upload_max_wait`` (0.5 s: the wait for a robot's status,
+doubling after each silence), ``~status_period`` (0.5 s), ``~record_dir`` (off). A line that
+goes down is reopened every ``reconnect_period`` until it comes back; meanwhile uploads fail at
+once with the reason.
 """
 
 from __future__ import annotations
@@ -39,7 +41,8 @@ from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
 from fsa_evolve.swarm.automaton import MooreAutomaton, compile_automaton
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
 from fsa_evolve.swarm.phenome import decode, read_phenome
-from fsa_evolve.swarm.wire import AckStatus, Frame, FrameParser, FrameType, parse_ack, parse_fitness, upload_frames
+from fsa_evolve.swarm.upload import RetryPolicy, receiver, upload
+from fsa_evolve.swarm.wire import Frame, FrameParser, FrameType, parse_fitness, parse_status
 
 
 class ShadowEvaluator:
@@ -74,7 +77,9 @@ class JasmineBridge:
             raise InputError("~port", "the serial device of the base station is not set (e.g. _port:=/dev/ttyUSB0)")
         self.baud = int(get_param("~baud", 115200))
         self.reconnect_period = float(get_param("~reconnect_period", 1.0))
-        self.upload_timeout = float(get_param("~upload_timeout", 5.0))
+        self.retry = RetryPolicy(first_wait=float(get_param("~upload_first_wait", 0.1)),
+                                 max_wait=float(get_param("~upload_max_wait", 0.5)),
+                                 total=float(get_param("~upload_timeout", 10.0)))
         self.status_period = float(get_param("~status_period", 0.5))
         record = str(get_param("~record_dir", ""))
         self.record_dir = Path(record) if record else None
@@ -87,7 +92,8 @@ class JasmineBridge:
         self.last_error = ""
         self.robots: set[int] = set()
         self._publishers: dict[tuple[int, str], rospy.Publisher] = {}
-        self._acks: dict[int, queue.Queue] = {}
+        self._statuses: dict[int, queue.Queue] = {}
+        self._upload_id = int.from_bytes(os.urandom(2), "big")  # a restarted bridge uses other ids
         self._write_lock = threading.Lock()
         self._upload_lock = threading.Lock()
         self.status = rospy.Publisher("~status", JasmineBridgeStatus, queue_size=1, latch=True)
@@ -130,7 +136,7 @@ class JasmineBridge:
                 rospy.sleep(self.reconnect_period)
                 continue
             try:
-                data = self.port.read(512)
+                data = self.port.read(max(1, self.port.in_waiting))  # at once, not after a timeout
             except (serial.SerialException, OSError) as exc:
                 self._drop(exc)
                 continue
@@ -179,8 +185,10 @@ class JasmineBridge:
                 return
             self._publisher(robot, "phenome", JasminePhenome).publish(
                 JasminePhenome(header=header, robot=robot, data=payload))
-        elif frame.type == FrameType.UPLOAD_ACK:
-            self._acks.setdefault(robot, queue.Queue()).put(parse_ack(payload))
+        elif frame.type == FrameType.UPLOAD_STATUS:
+            reply = parse_status(payload)
+            if reply is not None:
+                self._statuses.setdefault(robot, queue.Queue()).put(reply)
 
     # --- upload ---
 
@@ -191,25 +199,28 @@ class JasmineBridge:
         except InputError as exc:
             return UploadPhenomeResponse(installed=False, reason=str(exc))
         with self._upload_lock:
-            acks = self._acks.setdefault(request.robot, queue.Queue())
-            while not acks.empty():
-                acks.get_nowait()
+            statuses = self._statuses.setdefault(request.robot, queue.Queue())
+            while not statuses.empty():
+                statuses.get_nowait()
             port = self.port
             if port is None:
                 return UploadPhenomeResponse(installed=False, reason=f"not connected: {self.last_error or 'line down'}")
-            try:
+
+            def send(frame: bytes) -> None:
                 with self._write_lock:
-                    for frame in upload_frames(request.robot, phenome):
+                    try:
                         port.write(frame)
-                    port.flush()
-            except (serial.SerialException, OSError) as exc:
-                return UploadPhenomeResponse(installed=False, reason=f"line down while sending: {exc}")
-            try:
-                status, reason = acks.get(timeout=self.upload_timeout)
-            except queue.Empty:
-                return UploadPhenomeResponse(installed=False, reason=f"robot {request.robot} did not acknowledge "
-                                             f"within {self.upload_timeout:g} s")
-        return UploadPhenomeResponse(installed=status is AckStatus.INSTALLED, reason=f"{status.name.lower()}: {reason}")
+                        port.flush()
+                    except serial.SerialException as exc:
+                        raise OSError(str(exc)) from exc
+
+            self._upload_id = (self._upload_id + 1) & 0xFFFF
+            result = upload(send, receiver(statuses), request.robot, phenome, self._upload_id, self.retry)
+        if result.retransmissions:
+            rospy.loginfo("jasmine bridge: upload to robot %d: %d frames resent", request.robot,
+                          result.retransmissions)
+        return UploadPhenomeResponse(installed=result.installed, reason=result.reason,
+                                     retransmissions=max(0, result.retransmissions))
 
 
 def main() -> int:

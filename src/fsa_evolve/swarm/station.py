@@ -10,6 +10,7 @@ and the station can corrupt frames and drop the line, for tests and demonstratio
 from __future__ import annotations
 
 import os
+import select
 import struct
 import threading
 import time
@@ -23,59 +24,99 @@ from fsa_evolve.swarm.arena import Arena, ArenaConfig, random_poses
 from fsa_evolve.swarm.automaton import compiled_phenome
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
 from fsa_evolve.swarm.phenome import decode
-from fsa_evolve.swarm.wire import AckStatus, Frame, FrameParser, FrameType, ack_payload, crc16, encode_frame, \
-    fitness_payload, sensors_payload
+from fsa_evolve.swarm.wire import CHUNK, PROTOCOL_VERSION, UPLOAD_MAX, Frame, FrameParser, FrameType, UploadStatus, \
+    chunk_count, crc16, encode_frame, fitness_payload, missing_bitmap, sensors_payload, status_payload
+
+
+@dataclass
+class _Transfer:
+    upload_id: int
+    length: int
+    crc: int
+    buffer: bytearray
+    missing: set[int]
 
 
 @dataclass
 class JasmineFirmware:
-    """One robot's protocol logic and the few bytes of state it needs for an upload."""
+    """One robot's side of the protocol (version 2 uploads of ``fsa_evolve.swarm.wire``) and
+    the bytes of state it keeps for an upload: the transfer in progress (id, length, CRC, a
+    512-byte buffer, the missing-chunk bitmap) and the (id, length, CRC) of the last install,
+    so that a repeated END is answered without installing again."""
 
     robot: int
     phenome: bytes
     fitness: int = 0
-    _expected: int = -1
-    _buffer: bytearray = field(default_factory=bytearray)
-    _received: set[int] = field(default_factory=set)  # offsets of the chunks that arrived
     installs: int = 0
+    _transfer: _Transfer | None = field(default=None, repr=False)
+    _installed: tuple[int, int, int] | None = field(default=None, repr=False)
 
     def handle(self, frame: Frame) -> list[bytes]:
         """The frames this robot answers ``frame`` with."""
         t, p = frame.type, frame.payload
         if t == FrameType.REQUEST_PHENOME:
             return [encode_frame(self.robot, FrameType.PHENOME, self.phenome)]
-        if t == FrameType.UPLOAD_BEGIN and len(p) == 2:
-            self._expected = struct.unpack(">H", p)[0]
-            self._buffer = bytearray(self._expected)
-            self._received = set()
+        if t == FrameType.UPLOAD_BEGIN and len(p) == 7:
+            return [self._status(*self._begin(*struct.unpack(">BHHH", p)))]
+        if t == FrameType.UPLOAD_CHUNK and len(p) >= 4:
+            self._chunk(*struct.unpack(">HH", p[:4]), p[4:])
             return []
-        if t == FrameType.UPLOAD_CHUNK and len(p) >= 2 and self._expected >= 0:
-            offset = struct.unpack(">H", p[:2])[0]
-            data = p[2:]
-            if offset + len(data) <= self._expected:
-                self._buffer[offset:offset + len(data)] = data
-                self._received.update(range(offset, offset + len(data)))
-            return []
-        if t == FrameType.UPLOAD_END and len(p) == 2:
-            return [encode_frame(self.robot, FrameType.UPLOAD_ACK, ack_payload(*self._finish(p)))]
+        if t == FrameType.UPLOAD_END and len(p) == 4:
+            return [self._status(*self._end(*struct.unpack(">HH", p)))]
         return []
 
-    def _finish(self, payload: bytes) -> tuple[AckStatus, str]:
-        expected, buffer, received = self._expected, bytes(self._buffer), self._received
-        self._expected, self._buffer, self._received = -1, bytearray(), set()
-        if expected < 0:
-            return AckStatus.NOT_EXPECTED, "no upload in progress"
-        if len(received) != expected:
-            return AckStatus.INCOMPLETE, f"{expected - len(received)} of {expected} bytes missing"
-        if crc16(buffer) != struct.unpack(">H", payload)[0]:
-            return AckStatus.BAD_CRC, "CRC of the phenome does not match"
+    def _status(self, upload_id: int, status: UploadStatus, detail: bytes | str) -> bytes:
+        return encode_frame(self.robot, FrameType.UPLOAD_STATUS, status_payload(upload_id, status, detail))
+
+    def _receiving(self, t: _Transfer) -> tuple[int, UploadStatus, bytes]:
+        return t.upload_id, UploadStatus.RECEIVING, missing_bitmap(t.missing, chunk_count(t.length))
+
+    def _begin(self, version: int, upload_id: int, length: int, crc: int) -> tuple[int, UploadStatus, bytes | str]:
+        if version != PROTOCOL_VERSION:
+            return upload_id, UploadStatus.UNSUPPORTED, f"protocol version {version}; this robot speaks " \
+                                                        f"{PROTOCOL_VERSION}"
+        if not 1 <= length <= UPLOAD_MAX:
+            return upload_id, UploadStatus.UNSUPPORTED, f"a phenome of {length} bytes; 1 to {UPLOAD_MAX}"
+        t = self._transfer
+        if t is not None and (t.upload_id, t.length, t.crc) == (upload_id, length, crc):
+            return self._receiving(t)  # BEGIN again: keep what arrived
+        if self._installed == (upload_id, length, crc):
+            return upload_id, UploadStatus.INSTALLED, "already installed"
+        self._transfer = t = _Transfer(upload_id, length, crc, bytearray(length), set(range(chunk_count(length))))
+        return self._receiving(t)
+
+    def _chunk(self, upload_id: int, offset: int, data: bytes) -> None:
+        t = self._transfer
+        if t is None or t.upload_id != upload_id or offset % CHUNK or offset >= t.length:
+            return
+        if len(data) != min(CHUNK, t.length - offset):
+            return
+        t.buffer[offset:offset + len(data)] = data
+        t.missing.discard(offset // CHUNK)
+
+    def _end(self, upload_id: int, crc: int) -> tuple[int, UploadStatus, bytes | str]:
+        t = self._transfer
+        if t is None or t.upload_id != upload_id:
+            if self._installed is not None and self._installed[0] == upload_id and self._installed[2] == crc:
+                return upload_id, UploadStatus.INSTALLED, "already installed"
+            return upload_id, UploadStatus.UNKNOWN_UPLOAD, "no such upload in progress"
+        if crc != t.crc:
+            self._transfer = None
+            return upload_id, UploadStatus.BAD_CRC, "END announces another CRC than BEGIN"
+        if t.missing:
+            return self._receiving(t)
+        self._transfer = None
+        buffer = bytes(t.buffer)
+        if crc16(buffer) != t.crc:
+            return upload_id, UploadStatus.BAD_CRC, "CRC of the phenome does not match"
         try:
             decode(buffer, source=f"upload to robot {self.robot}")
         except InputError as exc:
-            return AckStatus.INVALID, str(exc)
+            return upload_id, UploadStatus.INVALID, str(exc)
         self.phenome = buffer
         self.installs += 1
-        return AckStatus.INSTALLED, f"{len(buffer)} bytes installed"
+        self._installed = (upload_id, t.length, t.crc)
+        return upload_id, UploadStatus.INSTALLED, f"{len(buffer)} bytes installed"
 
 
 class SimulatedStation:
@@ -83,9 +124,11 @@ class SimulatedStation:
     line (``disconnect``) can come back (``reconnect``) at the same path, as a USB station does.
 
     Every ``period`` seconds each robot steps its automaton in the arena and sends SENSORS and
-    FITNESS frames (and PHENOME every ``phenome_every`` periods); ``corrupt`` is the chance
-    that an outgoing frame has one byte flipped; robots in ``fixed`` send those sensor values
-    always instead (a known pattern for tests).
+    FITNESS frames (and PHENOME every ``phenome_every`` periods); frames from the host are
+    answered as soon as they arrive. ``corrupt`` is the chance that a frame, in either
+    direction, has one bit flipped on the way (the receiving parser then drops it: CRC-16
+    detects every single-bit error); robots in ``fixed`` send those sensor values always
+    instead (a known pattern for tests).
     """
 
     def __init__(self, path: Path, robots: dict[int, bytes], *, seed: int = 0, period: float = 0.1,
@@ -102,7 +145,7 @@ class SimulatedStation:
         self._running = [r.phenome for r in self.firmware.values()]  # a new phenome restarts in q0
         self.swarm = SwarmConfig()
         self.parser = FrameParser()
-        self.sent = self.corrupted = 0
+        self.sent = self.corrupted = self.received = self.corrupted_in = 0
         self._fd: int | None = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -155,10 +198,13 @@ class SimulatedStation:
     def __exit__(self, *exc: object) -> None:
         self.stop()
 
+    def _flip(self, frame: bytes) -> bytes:
+        k = 1 + int(self.rng.integers(len(frame) - 1))
+        return frame[:k] + bytes((frame[k] ^ (1 << int(self.rng.integers(8))),)) + frame[k + 1:]
+
     def _write(self, frame: bytes) -> None:
         if self.corrupt and self.rng.random() < self.corrupt:
-            k = 1 + int(self.rng.integers(len(frame) - 1))
-            frame = frame[:k] + bytes((frame[k] ^ (1 << int(self.rng.integers(8))),)) + frame[k + 1:]
+            frame = self._flip(frame)
             self.corrupted += 1
         with self._lock:
             if self._fd is None:
@@ -169,35 +215,63 @@ class SimulatedStation:
             except (BlockingIOError, OSError):
                 pass
 
-    def _read(self) -> bytes:
+    def _read(self, timeout: float) -> bytes:
+        """What the host sent, waiting at most ``timeout`` seconds for the first byte."""
         with self._lock:
-            if self._fd is None:
+            fd = self._fd
+        if fd is None:
+            self._stop.wait(timeout)
+            return b""
+        try:
+            ready, _, _ = select.select([fd], [], [], timeout)
+        except (OSError, ValueError):  # the line was dropped meanwhile
+            return b""
+        if not ready:
+            return b""
+        with self._lock:
+            if self._fd != fd:
                 return b""
             try:
-                return os.read(self._fd, 4096)
+                return os.read(fd, 4096)
             except (BlockingIOError, OSError):
                 return b""
+
+    def _inbound(self, data: bytes) -> list[Frame]:
+        frames = []
+        for frame in self.parser.feed(data):
+            self.received += 1
+            if self.corrupt and self.rng.random() < self.corrupt:
+                self.corrupted_in += 1  # the bit flipped on the way: what the robot's parser makes of it
+                frames += FrameParser().feed(self._flip(encode_frame(frame.robot, frame.type, frame.payload)))
+            else:
+                frames.append(frame)
+        return frames
 
     def _run(self) -> None:
         tick = 0
         ids = list(self.firmware)
+        next_tick = time.monotonic()
         while not self._stop.is_set():
-            t0 = time.monotonic()
-            for frame in self.parser.feed(self._read()):
+            now = time.monotonic()
+            if now >= next_tick:
+                next_tick = max(next_tick + self.period, now)
+                self._tick(ids, tick)
+                tick += 1
+            for frame in self._inbound(self._read(min(0.05, max(0.0, next_tick - time.monotonic())))):
                 robot = self.firmware.get(frame.robot)
                 if robot is not None:
                     for answer in robot.handle(frame):
                         self._write(answer)
-            sensors = self._step()
-            for k, rid in enumerate(ids):
-                robot = self.firmware[rid]
-                values = self.fixed.get(rid, sensors[k])
-                self._write(encode_frame(rid, FrameType.SENSORS, sensors_payload(list(values))))
-                self._write(encode_frame(rid, FrameType.FITNESS, fitness_payload(robot.fitness)))
-                if tick % self.phenome_every == 0:
-                    self._write(encode_frame(rid, FrameType.PHENOME, robot.phenome))
-            tick += 1
-            self._stop.wait(max(0.0, self.period - (time.monotonic() - t0)))
+
+    def _tick(self, ids: list[int], tick: int) -> None:
+        sensors = self._step()
+        for k, rid in enumerate(ids):
+            robot = self.firmware[rid]
+            values = self.fixed.get(rid, sensors[k])
+            self._write(encode_frame(rid, FrameType.SENSORS, sensors_payload(list(values))))
+            self._write(encode_frame(rid, FrameType.FITNESS, fitness_payload(robot.fitness)))
+            if tick % self.phenome_every == 0:
+                self._write(encode_frame(rid, FrameType.PHENOME, robot.phenome))
 
     def _step(self) -> list[list[int]]:
         robots = list(self.firmware.values())

@@ -10,12 +10,28 @@ followed by the byte XOR 0x20 (HDLC-style stuffing), so a start byte always begi
 a frame cut short is recognised as soon as the next one starts, and dropped and counted,
 never decoded; so is one whose CRC or length does not match.
 
-Types: robot to host ``SENSORS`` (six bytes h1..h6), ``FITNESS`` (signed 16-bit), ``PHENOME``
-(the phenome now installed), ``UPLOAD_ACK`` (status byte, then a reason in ASCII); host to
-robot ``REQUEST_PHENOME`` (empty), ``UPLOAD_BEGIN`` (total length, 2 bytes), ``UPLOAD_CHUNK``
-(offset, 2 bytes, then at most ``CHUNK`` bytes) and ``UPLOAD_END`` (the CRC-16 of the whole
-phenome). A robot installs an upload only when every byte arrived, its CRC matches and it
-decodes as a phenome; otherwise it keeps its automaton and says why.
+Types, robot to host: ``SENSORS`` (six bytes h1..h6), ``FITNESS`` (signed 16-bit),
+``PHENOME`` (the phenome now installed), ``UPLOAD_STATUS`` (below). Host to robot:
+``REQUEST_PHENOME`` (empty) and the three upload frames.
+
+Uploads (protocol version 2; all integers big-endian)::
+
+    UPLOAD_BEGIN   version (1) | upload id (2) | length (2) | CRC-16 of the phenome (2)
+    UPLOAD_CHUNK   upload id (2) | offset (2) | bytes offset .. offset + CHUNK (the last one shorter)
+    UPLOAD_END     upload id (2) | CRC-16 of the phenome (2)
+    UPLOAD_STATUS  upload id (2) | status (1) | missing-chunk bitmap (RECEIVING) or ASCII reason
+
+A robot answers BEGIN and END with UPLOAD_STATUS; chunks are not answered. ``RECEIVING``
+carries a bitmap of the chunks still missing (bit ``k % 8`` of byte ``k // 8`` for chunk
+``k``), so the host resends only those (selective repeat) and then END again. The host
+waits for each status with a growing timeout and repeats BEGIN or END when none comes, all
+within a bounded total time (``fsa_evolve.swarm.upload``). Every step is idempotent: a
+repeated BEGIN of the upload in progress keeps what arrived, a repeated chunk rewrites the
+same bytes, a chunk or END of another upload id is ignored or answered ``UNKNOWN_UPLOAD``,
+and an END or BEGIN repeated after the install answers ``INSTALLED`` again without
+installing anything. A robot installs only when every chunk arrived, the CRC of the whole
+phenome matches the one in BEGIN and END, and it decodes as a phenome; otherwise it keeps
+its automaton and says why.
 """
 
 from __future__ import annotations
@@ -30,23 +46,31 @@ MAX_PAYLOAD = 1024
 CHUNK = 64
 
 
+PROTOCOL_VERSION = 2
+UPLOAD_MAX = 512  # the largest phenome (fsa_evolve.swarm.phenome.MAX_BYTES)
+
+
 class FrameType(IntEnum):
     SENSORS = 0x01
     FITNESS = 0x02
     PHENOME = 0x03
-    UPLOAD_ACK = 0x04
+    UPLOAD_STATUS = 0x05  # version 1's UPLOAD_ACK (0x04) is gone
     REQUEST_PHENOME = 0x10
     UPLOAD_BEGIN = 0x11
     UPLOAD_CHUNK = 0x12
     UPLOAD_END = 0x13
 
 
-class AckStatus(IntEnum):
+class UploadStatus(IntEnum):
     INSTALLED = 0
-    INCOMPLETE = 1
-    BAD_CRC = 2
-    INVALID = 3
-    NOT_EXPECTED = 4
+    RECEIVING = 1  # detail: the bitmap of chunks still missing
+    BAD_CRC = 2  # the bytes arrived but their CRC is not the announced one: the upload is dropped
+    INVALID = 3  # the bytes arrived intact but do not decode as a phenome: dropped
+    UNKNOWN_UPLOAD = 4  # an END for no upload in progress: the host begins again
+    UNSUPPORTED = 5  # another protocol version, or a length out of bounds
+
+
+FINAL = frozenset({UploadStatus.INSTALLED, UploadStatus.BAD_CRC, UploadStatus.INVALID, UploadStatus.UNSUPPORTED})
 
 
 @dataclass(frozen=True)
@@ -149,6 +173,8 @@ class FrameParser:
         self._body, self._escaped = None, False
 
 
+
+
 # --- payloads -------------------------------------------------------------------------------------
 
 
@@ -164,25 +190,67 @@ def parse_fitness(payload: bytes) -> int:
     return struct.unpack(">h", payload)[0]
 
 
-def upload_frames(robot: int, phenome: bytes, chunk: int = CHUNK) -> list[bytes]:
-    """The frames that upload a phenome to a robot, in order."""
-    frames = [encode_frame(robot, FrameType.UPLOAD_BEGIN, struct.pack(">H", len(phenome)))]
-    for offset in range(0, len(phenome), chunk):
-        frames.append(encode_frame(robot, FrameType.UPLOAD_CHUNK,
-                                   struct.pack(">H", offset) + phenome[offset:offset + chunk]))
-    frames.append(encode_frame(robot, FrameType.UPLOAD_END, struct.pack(">H", crc16(phenome))))
-    return frames
+def chunk_count(length: int, chunk: int = CHUNK) -> int:
+    return -(-length // chunk)
 
 
-def ack_payload(status: AckStatus, reason: str = "") -> bytes:
-    return bytes((int(status),)) + reason.encode("ascii", "replace")[:200]
+def begin_frame(robot: int, upload_id: int, phenome: bytes, version: int = PROTOCOL_VERSION) -> bytes:
+    return encode_frame(robot, FrameType.UPLOAD_BEGIN,
+                        struct.pack(">BHHH", version, upload_id, len(phenome), crc16(phenome)))
 
 
-def parse_ack(payload: bytes) -> tuple[AckStatus, str]:
-    if not payload:
-        return AckStatus.INVALID, "empty acknowledgement"
+def chunk_frame(robot: int, upload_id: int, phenome: bytes, k: int, chunk: int = CHUNK) -> bytes:
+    offset = k * chunk
+    return encode_frame(robot, FrameType.UPLOAD_CHUNK,
+                        struct.pack(">HH", upload_id, offset) + phenome[offset:offset + chunk])
+
+
+def end_frame(robot: int, upload_id: int, crc: int) -> bytes:
+    return encode_frame(robot, FrameType.UPLOAD_END, struct.pack(">HH", upload_id, crc))
+
+
+def upload_frames(robot: int, upload_id: int, phenome: bytes) -> list[bytes]:
+    """BEGIN, every chunk and END of one upload, in order (one pass over a perfect line)."""
+    return [begin_frame(robot, upload_id, phenome),
+            *(chunk_frame(robot, upload_id, phenome, k) for k in range(chunk_count(len(phenome)))),
+            end_frame(robot, upload_id, crc16(phenome))]
+
+
+def missing_bitmap(missing: set[int] | frozenset[int], chunks: int) -> bytes:
+    bitmap = bytearray(-(-chunks // 8))
+    for k in missing:
+        bitmap[k // 8] |= 1 << (k % 8)
+    return bytes(bitmap)
+
+
+def parse_bitmap(bitmap: bytes, chunks: int) -> frozenset[int]:
+    return frozenset(k for k in range(min(chunks, 8 * len(bitmap))) if bitmap[k // 8] >> (k % 8) & 1)
+
+
+def status_payload(upload_id: int, status: UploadStatus, detail: bytes | str = b"") -> bytes:
+    if isinstance(detail, str):
+        detail = detail.encode("ascii", "replace")[:200]
+    return struct.pack(">HB", upload_id, int(status)) + detail
+
+
+@dataclass(frozen=True)
+class StatusReply:
+    upload_id: int
+    status: UploadStatus
+    detail: bytes
+
+    @property
+    def reason(self) -> str:
+        return self.detail.decode("ascii", "replace")
+
+
+def parse_status(payload: bytes) -> StatusReply | None:
+    """An UPLOAD_STATUS payload, or None if it is not one (too short, unknown status)."""
+    if len(payload) < 3:
+        return None
+    upload_id, code = struct.unpack(">HB", payload[:3])
     try:
-        status = AckStatus(payload[0])
+        status = UploadStatus(code)
     except ValueError:
-        return AckStatus.INVALID, f"unknown status {payload[0]}"
-    return status, payload[1:].decode("ascii", "replace")
+        return None
+    return StatusReply(upload_id, status, payload[3:])
