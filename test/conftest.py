@@ -1,16 +1,78 @@
-"""Shared fixtures: the command line as a real subprocess, small FSAs and genomes."""
+"""Shared fixtures: the command line as a real subprocess, small FSAs and genomes; and a
+check that no process a test started outlives the test run."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+import time
+import uuid
 from pathlib import Path
 
+import psutil
 import pytest
 
 os.environ["DRAKE_ALLOW_NETWORK"] = "none"  # every Drake test runs with networking denied
 ROOT = Path(__file__).resolve().parents[1]
+
+# Every process the tests start inherits this variable (a child's environment is its parent's
+# unless a test replaces it whole), so one still alive at the end is found by it, wherever it
+# was reparented to.
+MARK = "FSA_EVOLVE_TEST_RUN"
+os.environ[MARK] = f"{os.getpid()}-{uuid.uuid4().hex}"
+LINGER = 20.0  # seconds a process may take to exit after the last test
+
+
+def _marked() -> dict[int, str]:
+    """pid -> command line of every live process (not this one) carrying this run's mark."""
+    found, token = {}, f"{MARK}={os.environ[MARK]}".encode()
+    for proc in psutil.process_iter(["pid", "cmdline"]):
+        if proc.pid == os.getpid():
+            continue
+        try:
+            if proc.status() == psutil.STATUS_ZOMBIE:
+                continue
+            with open(f"/proc/{proc.pid}/environ", "rb") as handle:
+                if token in handle.read().split(b"\0"):
+                    found[proc.pid] = " ".join(proc.info["cmdline"] or [proc.name()])[:160]
+        except (OSError, psutil.Error):
+            continue
+    return found
+
+
+_first_seen: dict[int, str] = {}  # pid -> the test after which it was first seen alive
+_leaked: dict[int, str] = {}
+
+
+@pytest.fixture(autouse=True)
+def _note_lingering_processes(request):
+    yield
+    for pid in _marked():
+        _first_seen.setdefault(pid, request.node.nodeid)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_sessionfinish(session, exitstatus):
+    deadline = time.monotonic() + LINGER
+    while (alive := _marked()) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    if alive:
+        _leaked.update(alive)
+        for pid in alive:
+            try:
+                psutil.Process(pid).kill()  # named below, and not left to the next run
+            except psutil.Error:
+                pass
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter):
+    if _leaked:
+        terminalreporter.section("processes left alive by the tests", red=True)
+        for pid, cmd in sorted(_leaked.items()):
+            after = _first_seen.get(pid, "the end of the run")
+            terminalreporter.line(f"pid {pid} alive {LINGER:g} s after the last test (first seen after {after}): {cmd}")
 
 
 def cli(*args: str, cwd: Path | None = None, timeout: float = 300, check: bool = False,

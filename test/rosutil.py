@@ -13,6 +13,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
+import psutil
+
 
 def free_port() -> int:
     with socket.socket() as sock:
@@ -21,7 +23,13 @@ def free_port() -> int:
 
 
 def stop_group(proc: subprocess.Popen, timeout: float = 10) -> None:
-    """SIGINT the process group (ROS shuts down cleanly on it), then SIGKILL what is left."""
+    """SIGINT the process group (ROS shuts down cleanly on it), then SIGKILL what is left,
+    including descendants in sessions of their own (roslaunch starts every node, rosmaster
+    and rosout with setsid, so they are not in its group)."""
+    try:
+        descendants = psutil.Process(proc.pid).children(recursive=True)
+    except psutil.Error:
+        descendants = []
     if proc.poll() is None:
         for sig, wait in ((signal.SIGINT, timeout), (signal.SIGKILL, timeout)):
             try:
@@ -37,6 +45,12 @@ def stop_group(proc: subprocess.Popen, timeout: float = 10) -> None:
         os.killpg(proc.pid, signal.SIGKILL)  # children that outlived their leader
     except ProcessLookupError:
         pass
+    for child in descendants:  # the same processes (psutil checks their start times), if still there
+        try:
+            child.kill()
+        except psutil.Error:
+            pass
+    psutil.wait_procs(descendants, timeout=timeout)
 
 
 def master_is_up(uri: str) -> bool:
