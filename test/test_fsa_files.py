@@ -59,7 +59,7 @@ BAD_FILES = [
     ("state not a mapping", _edit(GRASP_SOLUTION, "states:\n", "states:\n  odd_1: 3\n"), "states.odd_1", "a state is a mapping"),
     ("transitions not a mapping", _edit(GRASP_SOLUTION, "transitions: {holding: succeeded, empty: detect_1}", "transitions: [holding]"),
      "states.check_grasp_1.transitions", "a mapping of outcomes"),
-    ("binary garbage", None, "", "cannot read the file: it is not UTF-8 text"),
+    ("binary garbage", None, "", "cannot read the FSA file: it is not UTF-8 text"),
 ]
 
 
@@ -87,7 +87,7 @@ def test_the_command_line_reports_a_bad_file_in_one_line(tmp_path, label, text, 
 
 
 def test_a_missing_file_is_one_line(tmp_path) -> None:
-    assert_one_line_error(cli("show", str(tmp_path / "nope.yaml")), "nope.yaml", "cannot read the file")
+    assert_one_line_error(cli("show", str(tmp_path / "nope.yaml")), "nope.yaml", "cannot read the FSA file")
 
 
 def test_show_prints_states_with_mapped_parameters(solution_file) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.errors import InputError
 from fsa_evolve.genome import check_genome, from_data
-from fsa_evolve.inputs import read_text
+from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
 from fsa_evolve.skills import SkillSpec
 
 FORMAT = "fsa_evolve.checkpoint"
@@ -79,7 +79,9 @@ def load_checkpoint(
 ) -> RunState:
     """The state in ``path``, which must have been written by a run identical to ``run``."""
     source = str(path)
-    text = read_text(path, what="checkpoint")
+    text = read_text(path, what="checkpoint", limit=MAX_RUN_FILE)
+    if json_depth(text) > MAX_DEPTH:
+        raise InputError(source, f"not a checkpoint: JSON nested deeper than {MAX_DEPTH} levels")
     try:
         document = json.loads(text)
     except json.JSONDecodeError as exc:

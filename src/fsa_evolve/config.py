@@ -96,7 +96,7 @@ def make_config(
 
 def load_config_file(path: str | Path, *, base: EvolutionConfig | None = None) -> EvolutionConfig:
     source = str(path)
-    data = read_yaml(path)
+    data = read_yaml(path, what="config file")
     if data is None:
         data = {}
     if not isinstance(data, dict):

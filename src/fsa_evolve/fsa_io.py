@@ -53,7 +53,7 @@ def save_fsa(path: str | Path, fsa: SkillFsa, *, task: str, provenance: Mapping[
 
 def read_fsa_document(path: str | Path) -> dict[str, Any]:
     """The file's top-level mapping, with the format and version checked."""
-    return check_fsa_document(read_yaml(path), str(path))
+    return check_fsa_document(read_yaml(path, what="FSA file"), str(path))
 
 
 def check_fsa_document(data: Any, source: str) -> dict[str, Any]:

@@ -24,14 +24,17 @@ from fsa_evolve.errors import InputError
 from fsa_evolve.evaluation import TrialBatch, spans, summarise, wilson_interval
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
-from fsa_evolve.inputs import read_text
+from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
 from fsa_evolve.plots import _pyplot, _save
 from fsa_evolve.tasks import get_task
 
 
 def _json(path: Path) -> Any:
+    text = read_text(path, limit=MAX_RUN_FILE)
+    if json_depth(text) > MAX_DEPTH:
+        raise InputError(str(path), f"not valid JSON (nested deeper than {MAX_DEPTH} levels)")
     try:
-        return json.loads(read_text(path))
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(str(path), f"not valid JSON ({exc.msg})", f"line {exc.lineno}") from None
 
@@ -47,8 +50,10 @@ def read_run(run_dir: str | Path) -> dict[str, Any]:
     meta = _json(run / "run.json")
     summary = _json(run / "summary.json")
     history = []
-    for number, line in enumerate(read_text(run / "stats.jsonl").splitlines(), start=1):
+    for number, line in enumerate(read_text(run / "stats.jsonl", limit=MAX_RUN_FILE).splitlines(), start=1):
         if line.strip():
+            if json_depth(line) > MAX_DEPTH:
+                raise InputError(str(run / "stats.jsonl"), f"nested deeper than {MAX_DEPTH} levels", f"line {number}")
             try:
                 history.append(json.loads(line))
             except json.JSONDecodeError as exc:

@@ -10,10 +10,11 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Iterator
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.errors import InputError
+from fsa_evolve.inputs import read_text, text_lines
 from fsa_evolve.swarm.automaton import compile_automaton
 from fsa_evolve.swarm.onboard import REDUCTIONS, SwarmConfig
 from fsa_evolve.swarm.phenome import decode, encode, parse_hex, read_phenome
@@ -25,7 +26,7 @@ DEFAULT_START = SWARM_CONFIG / "collision_avoidance.yaml"
 def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Callable,
                 add_workers: Callable[..., None]) -> None:
     p = sub.add_parser("swarm", help="on-line, on-board evolution of Moore automata in a simulated Jasmine swarm")
-    p.add_argument("--robots", type=positive, default=20, help="robots; default 20 (the arena grows beyond 20)")
+    p.add_argument("--robots", type=_robots, default=20, help="robots; default 20 (the arena grows beyond 20)")
     p.add_argument("--minutes", type=_minutes, default=25.0, help="length of each run; default 25")
     p.add_argument("--runs", type=positive, default=6, help="independent runs; default 6")
     p.add_argument("--seed", type=seed, default=1, help="seed of run 0..runs-1; default 1")
@@ -48,7 +49,7 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
     p.add_argument("--population", type=positive, default=20, help="automata per generation; default 20")
     p.add_argument("--generations", type=positive, default=20, help="generations; default 20")
     p.add_argument("--minutes", type=_minutes, default=3.0, help="simulated minutes per evaluation; default 3")
-    p.add_argument("--robots", type=positive, default=20, help="robots per evaluation; default 20")
+    p.add_argument("--robots", type=_robots, default=20, help="robots per evaluation; default 20")
     p.add_argument("--seed", type=seed, default=1, help="the one seed of the run; default 1")
     p.add_argument("--start", metavar="PHENOME", help="automaton the first generation is mutated from")
     add_workers(p, "processes")
@@ -67,6 +68,19 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
     q.add_argument("file", help="phenome (.bin, or .yaml)")
     q.add_argument("--sensors", required=True, help="CSV: one row of n comma-separated bytes per tick")
     q.add_argument("--hex", action="store_true", help="FILE holds hexadecimal text")
+
+
+MAX_ROBOTS = 5000  # the arena grows with the swarm; more robots than this is refused before any work
+
+
+def _robots(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number of robots") from None
+    if not 1 <= value <= MAX_ROBOTS:
+        raise argparse.ArgumentTypeError(f"{value} robots; 1 to {MAX_ROBOTS}")
+    return value
 
 
 def _minutes(text: str) -> float:
@@ -89,10 +103,12 @@ def _rate(text: str) -> float:
     return value
 
 
+MAX_HEX = 16 << 10  # a hex phenome file: 512 bytes as hex, with room for spaces and newlines
+
+
 def _read(path: str, hex_text: bool = False):
     if hex_text:
-        with open(path, encoding="utf-8", errors="replace") as handle:
-            return decode(parse_hex(handle.read(), path), source=path)
+        return decode(parse_hex(read_text(path, what="hex phenome", limit=MAX_HEX), path), source=path)
     return read_phenome(path)
 
 
@@ -120,38 +136,32 @@ def cmd_phenome(args: argparse.Namespace) -> int:
     rows = _sensor_rows(args.sensors, a.n_sensors)
     c = compile_automaton(a)
     q = 0
-    lines = []
-    for h in rows:
+    for h in rows:  # printed as read: a long recording is never held whole
         s = a.states[q]
-        lines.append(f"{s.id} {s.instruction} {s.param}")
+        sys.stdout.write(f"{s.id} {s.instruction} {s.param}\n")
         q = c.step[q](h)
-    print("\n".join(lines))
     return 0
 
 
-def _sensor_rows(path: str, n: int) -> list[list[int]]:
-    rows = []
-    with open(path, newline="", encoding="utf-8", errors="replace") as handle:
-        for line_no, row in enumerate(csv.reader(handle), 1):
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            if row[0].lstrip().startswith("#"):
-                continue
-            if len(row) != n:
-                raise InputError(path, f"{len(row)} values; each row needs {n} sensor bytes (h1..h{n})",
-                                 f"line {line_no}")
-            values = []
-            for k, cell in enumerate(row, 1):
-                try:
-                    v = int(cell.strip())
-                except ValueError:
-                    raise InputError(path, f"h{k} = {cell.strip()!r} is not a whole number 0..255",
-                                     f"line {line_no}") from None
-                if not 0 <= v <= 255:
-                    raise InputError(path, f"h{k} = {v} is not a byte 0..255", f"line {line_no}")
-                values.append(v)
-            rows.append(values)
-    return rows
+def _sensor_rows(path: str, n: int) -> Iterator[list[int]]:
+    """The rows of a sensor CSV file, streamed (a recording may be long); lines are bounded."""
+    for line_no, line in text_lines(path, what="sensor file"):
+        row = next(csv.reader([line]), [])
+        if not row or all(not cell.strip() for cell in row) or row[0].lstrip().startswith("#"):
+            continue
+        if len(row) != n:
+            raise InputError(path, f"{len(row)} values; each row needs {n} sensor bytes (h1..h{n})", f"line {line_no}")
+        values = []
+        for k, cell in enumerate(row, 1):
+            try:
+                v = int(cell.strip())
+            except ValueError:
+                raise InputError(path, f"h{k} = {cell.strip()!r} is not a whole number 0..255",
+                                 f"line {line_no}") from None
+            if not 0 <= v <= 255:
+                raise InputError(path, f"h{k} = {v} is not a byte 0..255", f"line {line_no}")
+            values.append(v)
+        yield values
 
 
 # --- swarm --------------------------------------------------------------------------------------

@@ -19,6 +19,7 @@ from typing import Any, Iterable
 import yaml
 
 from fsa_evolve.errors import InputError
+from fsa_evolve.inputs import parse_yaml, read_bytes, read_text
 from fsa_evolve.swarm.automaton import FALSE, MAX_DEPTH, MAX_STATES, N_SENSORS, OP_TEXT, TEXT_OP, TRUE, \
     Compare, Condition, Const, Instruction, Logic, MooreAutomaton, Op, Operand, Sensor, State, Transition
 
@@ -340,26 +341,16 @@ def from_data(data: Any, source: str) -> MooreAutomaton:
 
 
 def load_yaml(text: str, source: str) -> MooreAutomaton:
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark else ""
-        raise InputError(source, f"not valid YAML ({getattr(exc, 'problem', exc)})", where) from None
-    return from_data(data, source)
+    return from_data(parse_yaml(text, source), source)
 
 
 def read_phenome(path: str, n_sensors: int = N_SENSORS) -> MooreAutomaton:
-    """A phenome from a file: YAML if it parses as our YAML form, else raw bytes."""
-    with open(path, "rb") as handle:
-        raw = handle.read()
+    """A phenome from a file: the YAML form if its name ends in .yaml or .yml (at most
+    ``MAX_TEXT``), else raw bytes (at most ``MAX_BYTES``: 513 are read, and refused)."""
+    path = str(path)
     if path.endswith((".yaml", ".yml")):
-        try:
-            text = raw.decode("utf-8")
-        except UnicodeDecodeError:
-            raise InputError(path, "a .yaml file must be UTF-8 text") from None
-        return load_yaml(text, path)
-    return decode(raw, source=path, n_sensors=n_sensors)
+        return load_yaml(read_text(path, what="automaton file"), path)
+    return decode(read_bytes(path, limit=MAX_BYTES, what="phenome"), source=path, n_sensors=n_sensors)
 
 
 def parse_hex(text: str, source: str) -> bytes:
