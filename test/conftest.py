@@ -21,21 +21,29 @@ ROOT = Path(__file__).resolve().parents[1]
 # was reparented to.
 MARK = "FSA_EVOLVE_TEST_RUN"
 os.environ[MARK] = f"{os.getpid()}-{uuid.uuid4().hex}"
-LINGER = 20.0  # seconds a process may take to exit after the last test
+LINGER = float(os.environ.get("FSA_EVOLVE_TEST_LINGER", 20.0))  # seconds a process may take to exit
+
+
+# multiprocessing's own helpers of this process: they end when it does
+_HELPERS = ("from multiprocessing.resource_tracker import", "from multiprocessing.forkserver import")
 
 
 def _marked() -> dict[int, str]:
-    """pid -> command line of every live process (not this one) carrying this run's mark."""
+    """pid -> command line of every live process (not this one, nor its multiprocessing
+    helpers) carrying this run's mark."""
     found, token = {}, f"{MARK}={os.environ[MARK]}".encode()
-    for proc in psutil.process_iter(["pid", "cmdline"]):
+    for proc in psutil.process_iter(["pid", "ppid", "cmdline"]):
         if proc.pid == os.getpid():
+            continue
+        cmd = " ".join(proc.info["cmdline"] or [])
+        if proc.info["ppid"] == os.getpid() and any(helper in cmd for helper in _HELPERS):
             continue
         try:
             if proc.status() == psutil.STATUS_ZOMBIE:
                 continue
             with open(f"/proc/{proc.pid}/environ", "rb") as handle:
                 if token in handle.read().split(b"\0"):
-                    found[proc.pid] = " ".join(proc.info["cmdline"] or [proc.name()])[:160]
+                    found[proc.pid] = (cmd or proc.name())[:160]
         except (OSError, psutil.Error):
             continue
     return found

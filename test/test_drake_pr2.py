@@ -15,7 +15,7 @@ from pr2_ikfast.ikRight import get_fk, get_ik  # noqa: E402
 from fsa_evolve.drake.pr2 import (BASE_LINK_HEIGHT, MODEL_PATH, Pr2Kinematics,  # noqa: E402
                                   RotationMatrix, TableSpec)
 
-REFERENCE_LIMITS = {  # shared/reference/pr2_kinematics.md
+REFERENCE_LIMITS = {  # the published limits of the PR2's right arm (its URDF)
     "torso_lift_joint": (0.0, 0.31), "r_shoulder_pan_joint": (-2.2854, 0.7146),
     "r_shoulder_lift_joint": (-0.5236, 1.3963), "r_upper_arm_roll_joint": (-3.9, 0.8),
     "r_elbow_flex_joint": (-2.3213, 0.0), "r_wrist_flex_joint": (-2.094, 0.0),
@@ -47,14 +47,15 @@ def test_joint_limits_are_the_published_ones(arm) -> None:
         assert joint.position_upper_limits()[0] == pytest.approx(hi)
 
 
-def test_forward_kinematics_matches_ikfast_within_a_millimetre(arm) -> None:
+def test_forward_kinematics_matches_ikfast_to_rounding(arm) -> None:
+    """The README's figure: the tool frames agree within 1e-15 m over 200 random joint vectors."""
     rng = np.random.default_rng(0)
     for _ in range(200):
         q = rng.uniform(arm.limits[:, 0], arm.limits[:, 1])
         X = arm.fk(q)
         p, R = get_fk(list(q))
-        assert np.linalg.norm(X.translation() - np.array(p)) < 1e-3
-        assert np.abs(X.rotation().matrix() - np.array(R)).max() < 1e-6
+        assert np.linalg.norm(X.translation() - np.array(p)) < 1e-15
+        assert np.abs(X.rotation().matrix() - np.array(R)).max() < 1e-15
 
 
 def _ikfast_reachable(R: np.ndarray, p_L: np.ndarray, torso: float, limits: np.ndarray) -> bool:
@@ -87,7 +88,7 @@ def test_drake_and_ikfast_agree_on_which_targets_are_reachable(arm) -> None:
             p, R_fk = get_fk(list(found.q))
             assert np.linalg.norm(np.array(p) - p_L) < 2e-3
             assert np.abs(np.array(R_fk) - R).max() < 5e-3
-    assert agree >= 196, f"Drake and IKFast agree on only {agree} of 200 targets"
+    assert agree == 199, f"Drake and IKFast agree on {agree} of 200 targets, the README says 199"
 
 
 def test_a_top_grasp_over_the_table_is_reachable_and_far_away_is_not() -> None:

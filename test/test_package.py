@@ -3,12 +3,14 @@ rosrun, roslaunch and the generated messages work against a real roscore."""
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import psutil
 import pytest
 
 from fsa_evolve import __version__
@@ -147,3 +149,21 @@ def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path
             assert env["ROS_MASTER_URI"] != f"http://127.0.0.1:{taken}"
             assert master_is_up(env["ROS_MASTER_URI"])
     assert (tmp_path / "ros" / "roscore.out").read_text().count("started roslaunch server") == 2  # two tries
+
+
+def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path) -> None:
+    """The check at the end of every test run, on a run whose one test leaks a `sleep`."""
+    (tmp_path / "test_leaky.py").write_text(
+        "import subprocess\n\n"
+        "def test_leaks():\n"
+        "    subprocess.Popen(['sleep', '600'], start_new_session=True)\n")
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "conftest",
+                           str(tmp_path / "test_leaky.py")], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=120, env={**os.environ, "PYTHONPATH": str(ROOT / "test"),
+                                            "FSA_EVOLVE_TEST_LINGER": "1"})
+    assert done.returncode == 1, done.stdout
+    assert "1 passed" in done.stdout
+    [line] = [x for x in done.stdout.splitlines() if x.startswith("pid ")]
+    assert "first seen after test_leaky.py::test_leaks): sleep 600" in line, line
+    pid = int(line.split()[1])
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE

@@ -120,3 +120,40 @@ def test_the_reachability_command_builds_and_checks_a_coarse_map(tmp_path) -> No
     assert np.array_equal(again.top_down, rmap.top_down) and again.grids is rmap.grids
     assert_one_line_error(cli("reachability", "--out", str(tmp_path / "m.txt")), "--out", ".npz")
     assert_one_line_error(cli("reachability", "--out", str(out), "--step", "0"), "--step", "outside")
+
+
+def _binomial_quantile(n: int, p: float, q: float) -> int:
+    """The smallest k with P(X <= k) >= q for X ~ Binomial(n, p)."""
+    from math import comb
+
+    total = 0.0
+    for k in range(n + 1):
+        total += comb(n, k) * p**k * (1 - p) ** (n - k)
+        if total >= q:
+            return k
+    return n
+
+
+@pytest.mark.slow
+def test_the_shipped_map_agrees_with_direct_ik_on_fresh_points() -> None:
+    """The agreement the README states (98 % or more in every mode) recomputed, not read from
+    the map: 50 points the map never saw (seed 7; the build used the grid, its stored check
+    seed 1), four lookups each against direct IK. A map that agreed on 98 % would show more
+    disagreements than allowed here with a chance under 1 %; one agreeing on 90 % would pass
+    with a chance under 0.4 %."""
+    pytest.importorskip("pydrake")
+    from fsa_evolve.drake.reachability import check_map
+    from fsa_evolve.executors import make_executor
+
+    points = 50
+    with make_executor(2) as executor:
+        report = check_map(load_map(SHIPPED), executor=executor, points=points, seed=7)
+    lookups = points * (len(MODES) + 1)
+    disagreements = round(sum((1 - report[mode]["agreement"]) * points for mode in (*MODES, "top_down")))
+    allowed = _binomial_quantile(lookups, 0.02, 0.99)
+    assert allowed == 9
+    assert disagreements <= allowed, report
+    print(f"{disagreements} of {lookups} lookups disagree with direct IK")
+    # the bound has teeth: a 90 % map exceeds it almost surely
+    from math import comb
+    assert sum(comb(lookups, k) * 0.1**k * 0.9 ** (lookups - k) for k in range(allowed + 1)) < 0.004

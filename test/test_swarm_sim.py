@@ -10,13 +10,13 @@ import pytest
 
 from fsa_evolve.executors import ProcessPoolExecutor, SerialExecutor
 from fsa_evolve.swarm.arena import ArenaConfig
-from fsa_evolve.swarm.automaton import FALSE, TRUE, Compare, Instruction, MooreAutomaton, Op, Sensor, State, \
-    Transition
+from fsa_evolve.swarm.automaton import FALSE, MAX_DEPTH, TRUE, Compare, Instruction, Logic, MooreAutomaton, Op, \
+    Sensor, State, Transition
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.experiment import run_experiment, summarise
 from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline
-from fsa_evolve.swarm.onboard import SwarmConfig, SwarmError, calc_fitness_coll_avoid, collision_avoidance, \
-    move_reachable, plausible, run_swarm, virtual_check
+from fsa_evolve.swarm.onboard import EVAL_FRAME, RAM_FIXED, SwarmConfig, SwarmError, calc_fitness_coll_avoid, \
+    collision_avoidance, eval_stack, move_reachable, plausible, ram_need, run_swarm, virtual_check
 from fsa_evolve.swarm.phenome import encode, read_phenome
 
 START = encode(read_phenome(str(DEFAULT_START)))
@@ -72,14 +72,42 @@ def test_a_link_broken_mid_transfer_installs_nothing():
     assert run.phenomes[0] == IDLE
 
 
-def test_a_robot_that_would_need_more_ram_than_a_jasmine_fails_the_run():
-    config = SwarmConfig(robots=2, minutes=0.2, arena=QUIET, mutation_period=1e9, ram_limit=300)
+def test_the_ram_check_fails_exactly_when_the_budget_is_below_the_need():
+    """Robot 0 (IDLE: no conditions, so no evaluator stack) receives a 404-byte phenome: it
+    holds the fixed state and the whole phenome at once."""
+    config = SwarmConfig(robots=2, minutes=0.2, arena=QUIET, mutation_period=1e9)
     poses = np.array([[0.30, 0.50, 0.0], [0.30, 0.56, 0.0]])
     big = _only(Instruction.MOVE, param=1, filler=200)
-    with pytest.raises(SwarmError, match="bytes of RAM"):
-        run_swarm([IDLE, big], config, seed=1, poses=poses)
-    ok = run_swarm([IDLE, big], dataclasses.replace(config, ram_limit=700), seed=1, poses=poses)
-    assert ok.peak_ram.max() <= 700 and ok.counts["clones"] == 1
+    need = ram_need(IDLE, receiving=big)
+    assert sum(RAM_FIXED.values()) == 28 and need == 28 + 404
+    with pytest.raises(SwarmError, match=f"robot 0 needed {need} bytes of RAM at t = 0.2 s; a Jasmine has {need - 1}"):
+        run_swarm([IDLE, big], dataclasses.replace(config, ram_limit=need - 1), seed=1, poses=poses)
+    ok = run_swarm([IDLE, big], dataclasses.replace(config, ram_limit=need), seed=1, poses=poses)
+    assert ok.peak_ram.tolist() == [need, 28 + EVAL_FRAME] and ok.counts["clones"] == 1
+
+
+def _nested(levels: int) -> bytes:
+    """One MOVE state whose one transition nests ``levels`` ANDs deep."""
+    condition = Compare(Op.GT, Sensor(1), 100)
+    for _ in range(levels):
+        condition = Logic(True, condition, Compare(Op.LT, Sensor(2), 50))
+    return encode(MooreAutomaton((State(1, Instruction.MOVE, 200, (Transition(condition, 1),)),)))
+
+
+def test_the_evaluator_stack_counts_every_level_of_the_deepest_condition():
+    assert eval_stack(IDLE) == 0  # no transitions: nothing to evaluate
+    assert eval_stack(_only(Instruction.MOVE, filler=3)) == EVAL_FRAME  # a leaf: one frame
+    assert [eval_stack(_nested(k)) for k in (1, 2, 5)] == [2 * EVAL_FRAME, 3 * EVAL_FRAME, 6 * EVAL_FRAME]
+
+
+def test_at_the_limits_a_robot_would_need_more_than_a_jasmine_has():
+    """A 512-byte phenome arriving at a robot whose running phenome nests 32 levels deep:
+    28 + 33 frames of 6 + 512 = 738 bytes, over the 700; the check says so."""
+    nested = _nested(MAX_DEPTH)
+    assert eval_stack(nested) == 33 * EVAL_FRAME
+    biggest = _only(Instruction.MOVE, param=1, filler=254)
+    assert len(biggest) == 512 and ram_need(nested, receiving=biggest) == 738
+    assert ram_need(_only(Instruction.MOVE), mutant=biggest, plausibility=True) == 28 + 512 + 9 + 4 + EVAL_FRAME
 
 
 def test_a_robot_pressed_into_a_corner_counts_as_clustered():

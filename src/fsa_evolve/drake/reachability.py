@@ -22,6 +22,7 @@ from __future__ import annotations
 import hashlib
 import math
 import operator
+import re
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -61,8 +62,10 @@ def tool_target(mode: str, x: float, y: float, table: TableSpec, obj: ObjectSpec
 
 
 def model_digest() -> str:
-    """Checksum of the robot model: a map built from another model must be rebuilt."""
-    return hashlib.sha256(MODEL_PATH.read_bytes()).hexdigest()
+    """Checksum of the robot model without its XML comments (what Drake parses): a map built
+    from another model must be rebuilt."""
+    text = re.sub(r"<!--.*?-->", "", MODEL_PATH.read_text(encoding="utf-8"), flags=re.DOTALL)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 _KINEMATICS: dict[TableSpec, Pr2Kinematics] = {}

@@ -2,8 +2,14 @@
 measures its own fitness, mutates itself every 15 s and, on meeting another robot, the less
 fit becomes a clone of the fitter over a 500 byte/s IR link. No central instance.
 
-Each robot keeps only what a Jasmine could (``RAM_FIXED`` plus a receive or mutation buffer);
-the run fails if any robot ever needs more than ``ram_limit`` bytes. Choices the paper leaves
+Each robot keeps only what a Jasmine could in the 700 bytes of RAM its evolution has (the
+phenome itself lives in the 512 bytes of non-volatile memory): ``RAM_FIXED`` always; the
+condition evaluator's stack, ``EVAL_FRAME`` bytes for each level of the running phenome's
+deepest condition, while it runs; the receive buffer (the whole incoming phenome) while a
+link is open, with the automaton still running; during a mutation, which happens between
+ticks, the mutant's bytes and ``MUTATION_SCRATCH`` (plus, with the plausibility check, its
+state and the mutant's evaluation stack). ``ram_need`` is that sum; the run fails if any
+robot ever needs more than ``ram_limit`` bytes. Choices the paper leaves
 open, made here: a mutation (or a clone) restarts the automaton in q0; a clone takes the
 fitness it was chosen for; robots defer a mutation while a link is open (RAM holds one
 buffer); a pair that has met must drift out of range before it links again; a robot with more
@@ -22,14 +28,17 @@ import numpy as np
 
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, compiled_phenome
+from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, compiled_phenome, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.phenome import decode_cached, encode
 
 SWARM_STREAM = 7  # (seed, 7, run): one on-line evolution run
 CA_STREAM = 8  # (seed, 8, start): the collision-avoidance test's starts
 RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitness timer": 2,
-             "link partner": 1, "link role": 1, "bytes received": 2, "partner fitness": 2, "random state": 4}
+             "link partner": 1, "link role": 1, "bytes received": 2, "partner fitness": 2, "random state": 4,
+             "sensor values h1..h6": 6, "instruction and parameter": 2, "transition cursor": 2}
+EVAL_FRAME = 6  # a level of the recursive condition evaluator: return address, phenome pointer, operator, left value
+MUTATION_SCRATCH = {"site: state offset": 2, "transition index": 1, "condition path": 4, "random draws": 2}
 VIRTUAL_CHECK_RAM = 4  # state offset and tick counter of the plausibility check
 REDUCTIONS = ("none", "plausibility")
 MOVE = int(Instruction.MOVE)
@@ -180,8 +189,25 @@ class SwarmRun:
         }
 
 
-def _ram(transient: int) -> int:
-    return sum(RAM_FIXED.values()) + transient
+@lru_cache(maxsize=4096)
+def eval_stack(data: bytes) -> int:
+    """Bytes of evaluator stack the phenome's deepest condition needs: a frame for the
+    condition and one for each AND/OR level below it; none for a phenome without transitions."""
+    levels = [depth(t.condition) + 1 for s in decode_cached(data).states for t in s.transitions]
+    return EVAL_FRAME * max(levels, default=0)
+
+
+def ram_need(running: bytes, *, receiving: bytes | None = None, mutant: bytes | None = None,
+             plausibility: bool = False) -> int:
+    """The RAM a robot holds at once: running ``running`` (and receiving ``receiving`` over a
+    link meanwhile), or, between ticks, building ``mutant``."""
+    need = sum(RAM_FIXED.values())
+    if mutant is not None:
+        need += len(mutant) + sum(MUTATION_SCRATCH.values())
+        if plausibility:
+            need += VIRTUAL_CHECK_RAM + eval_stack(mutant)
+        return need
+    return need + eval_stack(running) + (len(receiving) if receiving is not None else 0)
 
 
 def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0,
@@ -211,7 +237,7 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
     links: list[_Link] = []
     met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
     upper = np.triu(np.ones((n, n), dtype=bool), 1)
-    peak_ram = np.full(n, _ram(0))
+    peak_ram = np.array([ram_need(p) for p in phenome])
     counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
               "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
     cmin, cmax = config.comm_range
@@ -235,16 +261,20 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
             still = np.hypot(arena.x - rec["x"][s - window], arena.y - rec["y"][s - window]) < config.cluster_motion
             rec_clu[s] = still & (arena.contacts >= config.cluster_contacts)
 
-    def install(i: int, data: bytes) -> None:
-        phenome[i] = data
-        compiled[i] = compiled_phenome(data)
-        q[i] = 0
-
-    def need_ram(i: int, transient: int, t: float) -> None:
-        peak_ram[i] = max(peak_ram[i], _ram(transient))
+    def need_ram(i: int, need: int, t: float) -> None:
+        peak_ram[i] = max(peak_ram[i], need)
         if peak_ram[i] > config.ram_limit:
             raise SwarmError(f"robot {i} needed {int(peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
                              f"a Jasmine has {config.ram_limit} for evolution")
+
+    def install(i: int, data: bytes, t: float) -> None:
+        phenome[i] = data
+        compiled[i] = compiled_phenome(data)
+        q[i] = 0
+        need_ram(i, ram_need(data), t)
+
+    for i in range(n):
+        need_ram(i, int(peak_ram[i]), 0.0)
 
     def mutate_robot(i: int, t: float) -> None:
         a = decode_cached(phenome[i])
@@ -255,11 +285,11 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
                 counts["mutations_not_applied"] += 1
                 continue
             data = encode(mutant)
-            need_ram(i, len(data) + (VIRTUAL_CHECK_RAM if tries > 1 else 0), t)
+            need_ram(i, ram_need(phenome[i], mutant=data, plausibility=tries > 1), t)
             if config.reduction == "plausibility" and not plausible(mutant):
                 counts["mutations_rejected"] += 1
                 continue
-            install(i, data)
+            install(i, data, t)
             counts["mutations"] += 1
             return
 
@@ -289,7 +319,7 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
                     continue
                 link.sent += config.link_rate * tick
                 if link.sent >= link.total:
-                    install(j, link.payload)
+                    install(j, link.payload, t)
                     fitness[j] = fitness[i]  # the fitness travels last, so it is the sender's current one
                     counts["clones"] += 1
                     link_of[i] = link_of[j] = None
@@ -314,7 +344,7 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
                     link = _Link(s, r, phenome[s], len(phenome[s]) + config.link_header)
                     link_of[s] = link_of[r] = link
                     links.append(link)
-                    need_ram(r, len(link.payload), t)
+                    need_ram(r, ram_need(phenome[r], receiving=link.payload), t)
             # on-board mutation, deferred while a link is open
             for i in np.flatnonzero(next_mutation <= t).tolist():
                 if link_of[i] is not None:

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The project's own PR2: planar base, torso lift, right arm (7 joints), parallel gripper.
-     Kinematics from shared/reference/pr2_kinematics.md (published PR2 values); collision geometry is
+     Kinematics: the published PR2 values (joint origins, axes and limits); collision geometry is
      primitive (boxes, spheres, capsules). The real gripper's fingers turn; these slide (a parallel jaw,
      0 to 45 mm each side). Frames follow ROS: x forward, y left, z up; metres, radians, kilograms. -->
 <robot name="pr2">
