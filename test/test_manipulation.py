@@ -180,3 +180,21 @@ def test_reach_scenarios_keep_the_object_on_the_table_within_range_and_in_front(
         bx, by = thing.x - s.robot[0], thing.y - s.robot[1]
         assert bx > 0 and np.hypot(bx, by) <= 1.5 + 1e-9
         assert m.TABLE_X < thing.x < m.TABLE_X + m.TABLE_DEPTH and abs(thing.y) < m.TABLE_HALF_WIDTH
+
+
+def test_with_the_odds_off_the_coin_is_drawn_and_ignored():
+    """Drake's "--odds none": the same draws are consumed (later random events stay the same),
+    and every attempt goes ahead."""
+    import numpy as np
+
+    from fsa_evolve.tasks import get_task
+    from fsa_evolve.tasks.manipulation import WorldState
+
+    make = get_task("reach").make_world
+    world = WorldState(make.make_scenario(np.random.default_rng(1)), make.config)
+    on_rng, off_rng = np.random.default_rng(3), np.random.default_rng(3)
+    on = [world.lucky(0.6, on_rng) for _ in range(500)]
+    world.odds = False
+    off = [world.lucky(0.6, off_rng) for _ in range(500)]
+    assert all(off) and sum(on) == sum(np.random.default_rng(3).random(500) < 0.6) < 500
+    assert on_rng.random() == off_rng.random()

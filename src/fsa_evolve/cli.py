@@ -112,6 +112,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
+    p.add_argument("--odds", choices=("symbolic", "none"), default="symbolic",
+                   help="symbolic (default): Drake's push, grasp and place first draw the symbolic world's "
+                        "odds (0.9, 0.6, 0.8), as evolution saw them; none: physics alone decides")
     _add_workers(p, "simulation processes")
     p.add_argument("--record", metavar="DIR", help="save PNG strips of the Drake simulations of the first trials")
     p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
@@ -404,7 +407,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
             bar.update(done - bar.n)
 
         report = validate(task.name, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
-                          record=args.record, record_trials=args.record_trials, progress=progress)
+                          record=args.record, record_trials=args.record_trials, progress=progress,
+                          odds=args.odds)
     report = {"fsa": args.fsa, "backend": args.backend, **report}
     if args.record:
         write_atomic(Path(args.record) / "validation.json", json.dumps(report, indent=1) + "\n")
@@ -412,7 +416,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(json.dumps(report))
         return 0
     n = report["trials"]
-    print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}), "
+    print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}, odds {args.odds}), "
           f"{report['wall_seconds']:.0f} s on {report['workers']} worker(s):")
     for label, prefix in (("drake", ""), ("symbolic", "symbolic_")):
         low, high = report[f"{prefix}success_rate_ci95"]

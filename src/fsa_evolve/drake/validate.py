@@ -51,6 +51,7 @@ class ValidationTrial:
     seed: int
     budget: int
     record: str | None = None  # a folder for the pictures of this trial's Drake run
+    odds: str = "symbolic"  # "symbolic": Drake skills first draw the symbolic odds; "none": physics alone
 
     def __call__(self, k: int) -> dict[str, Any]:
         started = time.perf_counter()
@@ -62,7 +63,8 @@ class ValidationTrial:
             symbolic, rng=make_rng(self.seed, VALIDATE_STREAM, k, 1), budget=self.budget)
         sym = _episode(symbolic, episode, task.score(symbolic, episode))
         drake = DrakeWorld(scenario, make.config, ik_rng=make_rng(self.seed, VALIDATE_STREAM, k, 2),
-                           record=None if self.record is None else Path(self.record) / f"trial{k:03d}")
+                           record=None if self.record is None else Path(self.record) / f"trial{k:03d}",
+                           odds=self.odds == "symbolic")
         episode = CompiledFsa(self.fsa, drake_library(task)).run(
             drake, rng=make_rng(self.seed, VALIDATE_STREAM, k, 1), budget=self.budget)
         drk = {**_episode(drake, episode, task.score(drake, episode)), "physics": drake.events}
@@ -71,19 +73,25 @@ class ValidationTrial:
                 "symbolic": sym, "drake": drk, "wall_seconds": time.perf_counter() - started}
 
 
+ODDS = ("symbolic", "none")
+
+
 def validate(task_name: str, fsa: SkillFsa, *, trials: int, seed: int, budget: int, executor: Executor,
              record: str | Path | None = None, record_trials: int = 1,
-             progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
-    """Run ``trials`` scenarios on both backends; return the report (see ``summarise_validation``)."""
+             progress: Callable[[int, int], None] | None = None, odds: str = "symbolic") -> dict[str, Any]:
+    """Run ``trials`` scenarios on both backends; return the report (see ``summarise_validation``).
+    ``odds``: "symbolic" (Drake skills first draw the symbolic world's odds) or "none"."""
+    if odds not in ODDS:
+        raise InputError("--odds", f"{odds!r} is not one of {', '.join(ODDS)}")
     task = get_task(task_name)
     factory(task)
     started = time.perf_counter()
     results: list[dict[str, Any]] = []
     if record is not None:  # the recorded trials run here, first; the rest go to the pool
-        recorder = ValidationTrial(task_name, fsa, seed, budget, str(record))
+        recorder = ValidationTrial(task_name, fsa, seed, budget, str(record), odds)
         for k in range(min(record_trials, trials)):
             results.append(recorder(k))
-    job = ValidationTrial(task_name, fsa, seed, budget)
+    job = ValidationTrial(task_name, fsa, seed, budget, odds=odds)
     rest = list(range(len(results), trials))
     batch = max(1, 2 * executor.workers)
     for first in range(0, len(rest), batch):  # batches, so a progress bar can move
@@ -91,7 +99,7 @@ def validate(task_name: str, fsa: SkillFsa, *, trials: int, seed: int, budget: i
         if progress is not None:
             progress(len(results), trials)
     report = summarise_validation(results)
-    report.update(task=task_name, seed=seed, budget=budget, workers=executor.workers,
+    report.update(task=task_name, seed=seed, budget=budget, odds=odds, workers=executor.workers,
                   wall_seconds=round(time.perf_counter() - started, 2))
     return report
 

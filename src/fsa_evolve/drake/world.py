@@ -14,7 +14,10 @@ them, are the same on both backends; what differs is what decides an outcome:
   the base), carries it over the other, lowers it and lets go.
 
 Random events that are not physics (a detection missed, a motion aborted, noise on a
-motion) come from the same draws as in the symbolic world. Drake scenes put the robot at
+motion) come from the same draws as in the symbolic world. So do, by default, the symbolic
+world's odds of a push, grasp or place (``p_push`` 0.9, ``p_grasp`` 0.6, ``p_place`` 0.8),
+drawn before any physics: a Drake success is then physics *and* that coin. With
+``odds=False`` the coin is drawn (the streams stay aligned) and ignored: physics alone decides. Drake scenes put the robot at
 the origin, the table's near edge where it really is, and a 2.4 m wide table centred in
 front of the robot: wider than anything the arm can reach.
 """
@@ -50,8 +53,9 @@ def item(thing: Thing) -> Item:
 
 class DrakeWorld(WorldState):
     def __init__(self, scenario: Scenario, config: WorldConfig, *, ik_rng: np.random.Generator,
-                 record: str | Path | None = None) -> None:
+                 record: str | Path | None = None, odds: bool = True) -> None:
         super().__init__(scenario, config)
+        self.odds = odds
         self.ik_rng = ik_rng
         self.record = Path(record) if record is not None else None
         self.events: list[str] = []  # what the physics said, step by step
@@ -85,7 +89,7 @@ class DrakeWorld(WorldState):
                      obj=ObjectSpec(depth=thing.depth, width=thing.width, height=thing.height))
 
     def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
-        if self.held is not None or rng.random() >= self.config.p_push:
+        if self.held is not None or not self.lucky(self.config.p_push, rng):
             return "failed"
         bx, by = self.in_base(name)
         result = simulate_push(bx, by, aim=aim, distance=distance, table=self.table(), obj=item(self.things[name]),

@@ -133,6 +133,14 @@ class WorldState:
         self.fallen: set[str] = set()
         self.stacked: tuple[str, str] | None = None  # (top, bottom)
         self.collisions = 0
+        # The symbolic world's odds of a push, grasp or place (the config's p_push, p_grasp,
+        # p_place): drawn on both backends, so the random streams stay aligned; with False the
+        # draw is made and ignored, and physics alone decides (a Drake world's "--odds none").
+        self.odds = True
+
+    def lucky(self, p: float, rng: np.random.Generator) -> bool:
+        """Whether the config's odds ``p`` let this attempt go on (always, with odds off)."""
+        return rng.random() < p or not self.odds
 
     def names(self) -> tuple[str, ...]:
         return tuple(self.things)
@@ -182,7 +190,7 @@ class WorldState:
     def grasp_allowed(self, name: str, rng: np.random.Generator) -> bool:
         """What a grasp checks and draws before any physics, the same on both backends: an empty
         hand, the odds of the config, an object the gripper spans and nothing standing on it."""
-        if self.held is not None or rng.random() >= self.config.p_grasp:
+        if self.held is not None or not self.lucky(self.config.p_grasp, rng):
             return False
         return not (self.things[name].width > GRIPPER_MAX or self.stacked is not None and self.stacked[1] == name)
 
@@ -193,7 +201,7 @@ class WorldState:
 
     def place_allowed(self, name: str, rng: np.random.Generator) -> bool:
         """What a place checks and draws before any physics: something held, another object."""
-        return not (self.held is None or self.held == name or rng.random() >= self.config.p_place)
+        return not (self.held is None or self.held == name or not self.lucky(self.config.p_place, rng))
 
     def release(self) -> None:
         """Open the hand: a held object drops where it is (onto the table, or off it)."""
@@ -238,7 +246,7 @@ class SymbolicWorld(WorldState):
         return self.rmap.reachable(mode, bx, by)
 
     def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
-        if self.held is not None or rng.random() >= self.config.p_push:
+        if self.held is not None or not self.lucky(self.config.p_push, rng):
             return "failed"
         if not (self.aimed(name, aim) and self.push_path_reachable(aim, distance)):
             return "failed"
