@@ -251,24 +251,27 @@ states:
 FAKE = ROOT / "test" / "rostest" / "fake_move_base.py"
 
 
-def test_the_pr2_backend_drives_the_base_through_move_base_and_says_what_is_not_configured(tmp_path: Path) -> None:
-    fsa = tmp_path / "pr2.yaml"
-    fsa.write_text(PR2_FSA)
+def test_the_pr2_backend_drives_the_base_through_move_base_and_serves_nothing_it_cannot_do(tmp_path: Path) -> None:
+    with_detect = tmp_path / "pr2_detect.yaml"
+    with_detect.write_text(PR2_FSA)
+    base_only = tmp_path / "pr2.yaml"
+    base_only.write_text(PR2_FSA.replace("failed: look_1", "failed: failed").split("  look_1:")[0])
     with roscore(tmp_path / "ros") as env:
         fake = subprocess.Popen([sys.executable, str(FAKE)], env=env, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             with node(env, "skill_server.py", "_backend:=pr2"), node(env, "executive.py"):
-                seen = check(env, "run", str(fsa))
+                # detect has no pr2 adapter: refused before the base moves (no goal reaches move_base)
+                refused = check(env, "run", str(with_detect))
+                seen = check(env, "run", str(base_only))
                 goals = subprocess.run(["rostopic", "echo", "-n", "1", "/fake_move_base/goals"], env=env,
                                        capture_output=True, text=True, timeout=30).stdout
         finally:
             stop_group(fake)
-    # forward 0.75 of [-0.6, 0.6] is +0.3 m: succeeded; then 0.25 is -0.3 m: the fake aborts it,
-    # so the FSA goes on to detect, which the pr2 backend does not have yet.
-    assert seen["trace"] == ["forward_1:succeeded", "back_1:failed"], seen
-    assert seen["outcome"] == "aborted" and "skill 'detect' is not configured on the pr2 backend" in seen["reason"]
-    assert "base_link -0.300 0.000" in goals
+    assert refused["trace"] == [] and "detect" in refused["reason"], refused
+    # forward 0.75 of [-0.6, 0.6] is +0.3 m: succeeded; then 0.25 is -0.3 m: the fake aborts it
+    assert seen["trace"] == ["forward_1:succeeded", "back_1:failed"] and seen["outcome"] == "failed", seen
+    assert "data: \"2 base_link -0.300 0.000\"" in goals, goals  # the second goal was the last: none before
 
 
 def test_robot_launch_runs_an_fsa_loaded_onto_the_parameter_server(tmp_path: Path) -> None:

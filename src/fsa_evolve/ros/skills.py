@@ -2,11 +2,11 @@
 
 Backends: ``symbolic`` (the offline world) or ``drake`` (the Drake-backed world of
 ``fsa-evolve validate``): the same skill functions and specs, so the whole robot loop runs
-on a machine without a robot. ``pr2``: the real robot's adapters, all ten manipulation skills
-with the same specs: ``move_base`` sends a MoveBaseGoal (the relative motion, in
+on a machine without a robot. ``pr2``: the real robot's adapters, and only the skills that
+have one (``PR2_SKILLS``): ``move_base`` sends a MoveBaseGoal (the relative motion, in
 ``~base_frame``, default base_link) to the standard ``move_base`` action (``~move_base_action``)
-and maps SUCCEEDED to succeeded, ABORTED or REJECTED to failed; every other skill ends aborted
-with "not configured" until a user writes its adapter (perception, arm control).
+and maps SUCCEEDED to succeeded, ABORTED or REJECTED to failed. A skill without an adapter is
+not served, so the executive refuses an FSA that needs it before anything moves.
 
 Each served skill's spec (outcomes, parameters in their units) is put on the parameter
 server at ``/skills/<name>``, which is how the executive checks an FSA against what is
@@ -43,8 +43,7 @@ SERVE_STREAM = 12
 MANIPULATION_SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp",
                        "place", "open_gripper")
 BACKENDS = ("symbolic", "drake", "pr2")
-PR2_NOT_CONFIGURED = ("skill '{name}' is not configured on the pr2 backend: only move_base drives the real "
-                      "robot (through move_base); write an adapter in fsa_evolve.ros.skills for this one")
+PR2_SKILLS = ("move_base",)  # the skills with an adapter on the real robot
 
 
 def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
@@ -73,6 +72,12 @@ class SkillServer:
             served.update({s.name: s for s in manipulation_library(MANIPULATION_SKILLS, self.backend).skills.values()
                            if s.name not in served})
         served = list(served.values())
+        if self.backend == "pr2":
+            missing = sorted(set(wanted or ()) - set(PR2_SKILLS))
+            if missing:
+                raise InputError("~skills", f"the pr2 backend has no adapter for {missing[0]!r}; it serves "
+                                 + ", ".join(PR2_SKILLS))
+            served = [s for s in served if s.name in PR2_SKILLS]
         if wanted:
             unknown = sorted(set(wanted) - {s.name for s in served})
             if unknown:
@@ -165,8 +170,6 @@ class Pr2MoveBase:
         from actionlib_msgs.msg import GoalStatus
         from move_base_msgs.msg import MoveBaseGoal
 
-        if name != "move_base":
-            raise SkillNotConfigured(PR2_NOT_CONFIGURED.format(name=name))
         if not self.client.wait_for_server(rospy.Duration(5.0)):
             raise SkillNotConfigured(f"move_base: no action server at '{self.action}' (is move_base running?)")
         goal = MoveBaseGoal()
