@@ -104,16 +104,26 @@ class Roscore:
             time.sleep(0.1)
 
     def kill(self) -> None:
-        """SIGKILL the roscore and its master (roslaunch puts the master in a session of its
-        own): nothing is unregistered, as when the master's machine dies."""
+        """SIGKILL the roscore, its master and its rosout (roslaunch puts each in a session of
+        its own): nothing is unregistered, as when the master's machine dies."""
         if self.proc is None:
             return
         code, _, master_pid = xmlrpc.client.ServerProxy(self.env["ROS_MASTER_URI"]).getPid("/fsa_evolve_test")
+        try:
+            children = psutil.Process(self.proc.pid).children(recursive=True)
+        except psutil.Error:
+            children = []
         for group in {self.proc.pid, os.getpgid(master_pid)}:
             try:
                 os.killpg(group, signal.SIGKILL)
             except ProcessLookupError:
                 pass
+        for child in children:
+            try:
+                child.kill()
+            except psutil.Error:
+                pass
+        psutil.wait_procs(children, timeout=10)
         self.proc.wait(timeout=10)
         self.proc = None
         deadline = time.monotonic() + self.timeout
