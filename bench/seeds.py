@@ -1,22 +1,25 @@
-"""The many-seed experiments of the README: evolve a task with seeds 1..N, then report.
+"""The many-seed experiments of docs/results.md: evolve a task with seeds 1..N, then report.
 
     python bench/seeds.py reach [--seeds 10] [--parallel 2] [--drake 40] [--out bench/results/seeds] [--config FILE]
 
 Each run is ``fsa-evolve evolve --task T --seed S --out OUT/T-sS`` as a subprocess (a run that
 finished earlier is kept, one that did not is resumed), ``--parallel`` at a time; then
 ``fsa-evolve report`` over all of them (395 symbolic scenarios each, and ``--drake`` Drake
-scenarios each) writes OUT/T-report/summary.md and its figures.
+scenarios each) writes OUT/T-report/summary.md and its figures, and the compact result file
+bench/results/seeds-T.json (per seed: generations, stop reason, states, wall time, successes)
+that docs/results.md is made from (``--name`` changes its T).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+from record import RESULTS, ROOT, write_result
 
 
 def evolve(task: str, seed: int, out: Path, config: str | None = None) -> Path:
@@ -42,6 +45,8 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2, help="processes of the report's evaluations")
     parser.add_argument("--out", default=str(ROOT / "bench" / "results" / "seeds"))
     parser.add_argument("--config", help="evolution settings (YAML) for every run; default the task's")
+    parser.add_argument("--trials", type=int, default=395, help="fresh symbolic scenarios per best FSA; default 395")
+    parser.add_argument("--name", help="the result file is bench/results/seeds-NAME.json; default the task")
     args = parser.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -49,8 +54,19 @@ def main() -> int:
         runs = list(pool.map(lambda s: evolve(args.task, s, out, args.config), range(1, args.seeds + 1)))
     report = out / f"{args.task}-report"
     subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
-                    "--drake", str(args.drake), "--workers", str(args.workers)], check=True)
+                    "--drake", str(args.drake), "--workers", str(args.workers), "--trials", str(args.trials)],
+                   check=True)
     print((report / "summary.md").read_text())
+    full = json.loads((report / "report.json").read_text())
+    rows = [{"seed": r["seed"], "generations": r["generations"], "stop_reason": r["stop_reason"],
+             "states": r["states"], "seconds": r["seconds"], "symbolic_successes": r["symbolic"]["successes"],
+             "symbolic_trials": r["symbolic"]["trials"],
+             "drake_successes": r["drake"]["successes"] if r["drake"] else None,
+             "drake_trials": r["drake"]["trials"] if r["drake"] else None}
+            for r in full["tasks"][args.task]["runs"]]
+    result = {"task": args.task, "config": args.config, "parallel": args.parallel, "test_seed": full["seed"],
+              "test_trials": full["trials"], "rows": rows}
+    print(f"wrote {write_result(RESULTS / f'seeds-{args.name or args.task}.json', result)}")
     return 0
 
 

@@ -177,6 +177,7 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
                          f"{r['summary'].get('states')} | {_rate(s['successes'], s['trials'])} | {drake} |")
             rows.append({"dir": r["dir"], "seed": r["seed"], "generations": r["summary"]["generations"],
                          "stop_reason": r["summary"].get("stop_reason"), "seconds": r["summary"].get("seconds"),
+                         "states": r["summary"].get("states"),
                          "symbolic": s, "drake": None if not v else {k: v[k] for k in (
                              "successes", "trials", "success_rate", "symbolic_success_rate") if k in v}})
         gens = [r["summary"]["generations"] for r in converged]
