@@ -24,7 +24,7 @@ from fsa_evolve.tasks import get_task
 from record import machine
 
 ROOT = Path(__file__).resolve().parents[1]
-ORIGINAL_EVALS_PER_S = 154.0  # prior_art.md: Graph-Evolve, stacking, one trial, Python 2.7, one process
+ORIGINAL_EVALS_PER_S = 154.0  # the original Graph-Evolve: stacking GA, one trial per evaluation, Python 2.7, one process
 
 
 def bench_episodes(episodes: int) -> dict:

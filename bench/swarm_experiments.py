@@ -1,4 +1,4 @@
-"""The swarm experiments of the README (seed 001): the paper's six runs, 100 runs without and with
+"""The swarm paper's experiments (docs/results.md): its six runs, 100 runs without and with
 the plausibility reduction, and offline evolution copied to the robots.
 
     python bench/swarm_experiments.py [--runs 100] [--workers 2] [--seed 1] [--out bench/results/swarm]

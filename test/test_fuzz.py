@@ -1,5 +1,5 @@
 """Property-based fuzzing of every parser: whatever the bytes, each one answers with its
-result or with one of our errors (a line naming the place), never another exception or a
+result or with one of fsa_evolve's own errors (a line naming the place), never another exception or a
 hang. Example counts are fixed (``FUZZ``) so the README can say how many inputs each tried.
 The last test runs each coverage-guided target of bench/fuzz.py (atheris) briefly."""
 

@@ -37,7 +37,7 @@ def test_the_network_is_vectorised_and_bounded(params, inputs) -> None:
 
 
 def _sigmoid_reference(weights, x) -> np.ndarray:
-    """The net as prior_art.md states it: every non-input unit reads every unit through a sigmoid."""
+    """The net as the skills paper describes it: every non-input unit reads every unit through a sigmoid."""
     w = np.asarray(weights)
     matrix, bias = w[:m.NN_WEIGHTS].reshape(m.NN_UNITS - m.NN_INPUTS, m.NN_UNITS), w[m.NN_WEIGHTS:]
     units = np.zeros(m.NN_UNITS)

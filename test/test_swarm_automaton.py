@@ -1,4 +1,4 @@
-"""The Moore automaton of seed 001, its phenome string and the ten atomic mutations."""
+"""The swarm paper's Moore automaton, its phenome string and the ten atomic mutations."""
 
 from __future__ import annotations
 

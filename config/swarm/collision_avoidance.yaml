@@ -1,4 +1,4 @@
-# The hand-written collision-avoidance automaton every robot starts from (issue 5).
+# The hand-written collision-avoidance automaton every robot starts from.
 # Sensors: h1 front, then every 60 degrees counter-clockwise (h2 front-left ... h6 front-right);
 # 0 = nothing seen, 255 = touching; a reading above 100 costs fitness (an obstacle within ~3 cm).
 format: fsa_evolve/moore

@@ -169,7 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except OSError as exc:  # a path that is a file, a folder we may not write, a full disk
+    except OSError as exc:  # a path that is a file, a folder that may not be written, a full disk
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"fsa-evolve: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE

@@ -1,4 +1,5 @@
-"""Moore automata of robot behaviour (seed 001): states with an instruction and a parameter,
+"""Moore automata of robot behaviour, after the swarm paper ("Stability of On-Line and
+On-Board Evolving of Adaptive Collective Behavior"): states with an instruction and a parameter,
 transitions guarded by conditions over byte-valued sensor variables h1..hn.
 
 On each control tick the current state's output (I, P) is performed; then the sensors are

@@ -1,4 +1,4 @@
-"""Experiments of seed 001: many on-line evolution runs, their statistics with 95 % intervals,
+"""The swarm paper's experiments: many on-line evolution runs, their statistics with 95 % intervals,
 the paper's figures (mean fitness of all and of the unclustered robots; arena snapshots) and
 the comparison of two settings (e.g. no reduction against plausibility checks).
 

@@ -11,8 +11,8 @@ smallest free id);  4a move one comparison one step along ``CHAIN`` (false <-> a
 constant i -> clamp(i + rand[-k, k], 1, 255);  4d a sensor h_i -> h_rand[1..n];  5 a state
 (N, I, P) -> (N, J, (P + m) mod 255 + 1) with m = rand[-k, k] and J random only if P + m <= 1.
 
-The paper prints the chain of 4a garbled in our copy: we keep its ends (false <-> a = b <->
-a ≈ b ... a != b <-> true) and order the middle so neighbours' truth sets overlap. 5's
+The paper's chain for 4a is not legible in full: its ends are kept (false <-> a = b <->
+a ≈ b ... a != b <-> true) and the middle is ordered so neighbours' truth sets overlap. 5's
 ``mod`` is Python's (never negative), so P' is always 1..255. q0 is never removed; a
 mutation that would exceed 512 bytes, 255 states, 255 transitions or a nesting of 32 is not
 applied. Every mutation is written once against a chooser, so the same code draws one
