@@ -7,9 +7,11 @@ fsa_evolve's own one-line errors out; anything else is a crash.
 Targets (the bytes are the whole file, as a user or a robot would hand it over):
 phenome (the 512-byte Moore automata), automaton (their YAML form), fsa (skill FSA files),
 config (evolution configs), checkpoint (run checkpoints), frames (the Jasmine bridge's byte
-stream). Each starts from a corpus of real inputs (the hand-written automaton, a solution
-FSA, a config, a two-generation checkpoint, a frame stream), so the fuzzer mutates real
-structure rather than noise. A crash prints the exception and saves the input as
+stream), upload (a robot's side of an upload: any byte stream into its firmware must leave
+it holding a whole phenome that decodes), sensors (sensor CSV files). Each starts from a
+corpus of real inputs (the hand-written automaton, a solution FSA, a config, a two-generation
+checkpoint, a frame stream, an upload, sensor rows) and of the bounded-input cases (nesting
+past the limit, a key given twice), so the fuzzer mutates real structure rather than noise. A crash prints the exception and saves the input as
 ``crash-*`` in the working directory; the exit status is then non-zero. ``all`` runs each
 target (or those of ``--only``) in a subprocess for ``--seconds`` and tabulates runs, coverage
 and crashes; with ``--json``, its rows replace those of the same targets in that file.
@@ -32,7 +34,7 @@ from typing import Callable
 import atheris
 
 ROOT = Path(__file__).resolve().parents[1]
-TARGETS = ("phenome", "automaton", "fsa", "config", "checkpoint", "frames")
+TARGETS = ("phenome", "automaton", "fsa", "config", "checkpoint", "frames", "upload", "sensors")
 SCRATCH = Path(tempfile.mkdtemp(prefix="fsa_fuzz_", dir="/dev/shm" if os.path.isdir("/dev/shm") else None))
 
 with atheris.instrument_imports(include=["fsa_evolve"]):
@@ -42,12 +44,15 @@ with atheris.instrument_imports(include=["fsa_evolve"]):
     from fsa_evolve.errors import FsaEvolveError
     from fsa_evolve.executors import SerialExecutor
     from fsa_evolve.fsa_io import load_fsa
+    from fsa_evolve.swarm.cli import _sensor_rows
     from fsa_evolve.swarm.phenome import decode, encode, read_phenome
-    from fsa_evolve.swarm.wire import FrameParser, encode_frame
+    from fsa_evolve.swarm.station import JasmineFirmware
+    from fsa_evolve.swarm.wire import FrameParser, encode_frame, upload_frames
     from fsa_evolve.tasks import get_task
 
 START = ROOT / "config" / "swarm" / "collision_avoidance.yaml"
 SOLUTION = ROOT / "bench" / "grasp_solution.yaml"
+HAND = encode(read_phenome(str(START)))
 
 
 @lru_cache(maxsize=1)
@@ -102,15 +107,31 @@ def fuzz_frames(data: bytes) -> None:
             raise AssertionError("a frame came out that was not on the wire")
 
 
+def fuzz_upload(data: bytes) -> None:
+    robot = JasmineFirmware(1, HAND)
+    for frame in FrameParser().feed(data):
+        robot.handle(frame)
+        decode(robot.phenome)  # a PhenomeError here would be a half or foreign phenome installed: a crash
+
+
+def fuzz_sensors(data: bytes) -> None:
+    for _ in _sensor_rows(_file("rows.csv", data), 6):
+        pass
+
+
 def seeds(target: str) -> list[bytes]:
     hand = START.read_bytes()
+    solution = SOLUTION.read_bytes()
     return {
-        "phenome": [encode(read_phenome(str(START))), b""],
-        "automaton": [hand],
-        "fsa": [SOLUTION.read_bytes()],
-        "config": [b"population: 20\ngenerations: 5\ntrials: 3\nselection: tournament\n"],
-        "checkpoint": [real_checkpoint()[0]],
+        "phenome": [HAND, b""],
+        "automaton": [hand, b"states: " + b"[" * 100],
+        "fsa": [solution, solution.replace(b"start:", b"start: x\nstart:", 1), b"[" * 100],
+        "config": [b"population: 20\ngenerations: 5\ntrials: 3\nselection: tournament\n",
+                   b"population: 1\npopulation: 2\n", b"population: " + b"{a: " * 80 + b"1" + b"}" * 80],
+        "checkpoint": [real_checkpoint()[0], b"[" * 1000],
         "frames": [encode_frame(1, 1, bytes(range(12))) + encode_frame(2, 3, b"\x7e\x7d ok")],
+        "upload": [b"".join(upload_frames(1, 5, bytes((1, 2, 100, 0)))), b"".join(upload_frames(1, 6, HAND))],
+        "sensors": [b"1,2,3,4,5,6\n200,0,0,0,0,9\n# comment\n", b"7" * 5000],
     }[target]
 
 

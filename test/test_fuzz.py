@@ -243,7 +243,8 @@ def test_a_phenome_at_the_512_byte_limit_runs_in_a_swarm():
 
 
 
-@pytest.mark.parametrize("target", ["phenome", "automaton", "fsa", "config", "checkpoint", "frames"])
+@pytest.mark.parametrize("target", ["phenome", "automaton", "fsa", "config", "checkpoint", "frames", "upload",
+                                    "sensors"])
 def test_coverage_guided_fuzzing_finds_no_crash(target, tmp_path):
     """A short atheris run per parser (the long ones: bench/fuzz.py all): no exception but ours."""
     runs = 2000
@@ -251,3 +252,29 @@ def test_coverage_guided_fuzzing_finds_no_crash(target, tmp_path):
                           capture_output=True, text=True, cwd=tmp_path, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     assert f"Done {runs} runs" in done.stderr and not list(tmp_path.glob("crash-*"))
+
+
+@FAST
+@given(st.lists(st.sampled_from(["[", "]", "{", "}", "a: ", "a: 1\n", "- ", ", ", "\n", "b", "&x ", "*x", "<<: "]),
+                max_size=400))
+def test_fuzz_yaml_nesting_and_keys(pieces):
+    """Any nesting and any repeated key: a document, or an InputError naming the file."""
+    from fsa_evolve.inputs import parse_yaml
+
+    try:
+        parse_yaml("".join(pieces), "f.yaml")
+    except InputError as exc:
+        assert str(exc).startswith("f.yaml: ")
+
+
+@FAST
+@given(st.text(alphabet="[]{}\"\\a1,: ", max_size=300))
+def test_fuzz_json_depth(text):
+    from fsa_evolve.inputs import MAX_DEPTH, json_depth, parse_json
+
+    try:
+        parse_json(text, "c.json")
+    except InputError as exc:
+        assert str(exc).startswith("c.json: ")
+    else:
+        assert json_depth(text) <= MAX_DEPTH
