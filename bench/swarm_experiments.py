@@ -4,7 +4,8 @@ the plausibility reduction, and offline evolution copied to the robots.
     python bench/swarm_experiments.py [--runs 100] [--workers 2] [--seed 1] [--out bench/results/swarm]
 
 Writes, under --out: paper/, none/, plausibility/, offline/ and from-offline/ (each as
-``fsa-evolve swarm --out`` writes it), and summary.md / summary.json with the tables.
+``fsa-evolve swarm --out`` writes it), and summary.md / summary.json with the tables; and the
+compact result file bench/results/swarm.json (the summaries, the comparisons, the offline GA).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline, write_offlin
 from fsa_evolve.swarm.onboard import SwarmConfig
 from fsa_evolve.swarm.phenome import encode, read_phenome
 
-ROOT = Path(__file__).resolve().parents[1]
+from record import RESULTS, ROOT, write_result
 LABELS = {"unclustered_positive_fitness": "unclustered with positive fitness",
           "collision_avoidance": "unclustered showing collision avoidance", "clustered": "clustered at the end"}
 
@@ -76,6 +77,9 @@ def main() -> int:
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     (out / "summary.json").write_text(json.dumps({"summaries": summaries, "comparisons": comparisons,
                                                   "offline": offline.summary()}, indent=1) + "\n")
+    write_result(RESULTS / "swarm.json", {"runs": args.runs, "paper_runs": args.paper_runs, "seed": args.seed,
+                                          "workers": args.workers, "summaries": summaries, "comparisons": comparisons,
+                                          "offline": offline.summary(), "wall_seconds": time.perf_counter() - t0})
     print("\n".join(lines))
     return 0
 
