@@ -17,6 +17,7 @@ from pathlib import Path
 from bench_engine import bench_ga, machine
 
 from fsa_evolve.executors import make_executor
+from record import write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -49,8 +50,7 @@ def main() -> int:
             print(f"{row['workers']:>8} workers, {trials:>2} trials: {row['evaluations_per_s']:8.0f} evaluations/s, "
                   f"overhead {row['overhead_us_per_job']:7.0f} us/job", flush=True)
     out = ROOT / "bench" / "results" / "dask.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"machine": machine(), "rows": rows}, indent=1) + "\n")
+    write_result(out, {"rows": rows})
     print(f"written: {out}")
     return 0
 

@@ -20,6 +20,7 @@ from fsa_evolve.drake.physics import simulate_grasp_and_place, simulate_push  # 
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, query  # noqa: E402
 from fsa_evolve.reachability import MODES, load_map  # noqa: E402
+from record import write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -76,8 +77,7 @@ def main() -> None:
               "grasp_place": bench_grasp_place(2 if args.quick else 10),
               "map": {k: rmap.meta.get(k) for k in ("build_seconds", "build_workers", "step", "check")}}
     out = ROOT / "bench" / "results" / "drake.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    write_result(out, result)
     print("IK query (collision-free, 2 mm, approach within 0.2 rad; random points over the map's grid):")
     for mode, row in result["ik"].items():
         print(f"  {mode:<11} median {row['median_ms']:.1f} ms, p95 {row['p95_ms']:.1f} ms "

@@ -21,7 +21,7 @@ from fsa_evolve.fsa import CompiledFsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.genome import genome_to_fsa, random_genome
 from fsa_evolve.tasks import get_task
-from record import machine
+from record import machine, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 ORIGINAL_EVALS_PER_S = 154.0  # the original Graph-Evolve: stacking GA, one trial per evaluation, Python 2.7, one process
@@ -139,8 +139,7 @@ def main() -> None:
             gens = max(2, int((200 if trials == 1 else 40) * scale))
             result["ga"].append(bench_ga(workers, trials, gens, 100))
     out = ROOT / "bench" / "results" / "engine.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(result, indent=2) + "\n")
+    write_result(out, result)
     m, i = result["machine"], result["interpreter"]
     print(f"machine: {m['cpu']}, {m['cores']} cores, Python {m['python']}")
     print(f"interpreter, evolved grasp FSA: {i['steps_per_s']:,.0f} steps/s, {i['episodes_per_s']:,.0f} "

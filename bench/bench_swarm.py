@@ -19,6 +19,7 @@ from bench_engine import machine
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.onboard import SwarmConfig, run_swarm
 from fsa_evolve.swarm.phenome import encode, read_phenome
+from record import write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -51,8 +52,7 @@ def main() -> int:
     rows = [bench(20, args.minutes, args.repeats, "plausibility")] if 20 in args.robots else []
     rows += [bench(n, args.minutes, args.repeats if n <= 50 else 1, "none") for n in args.robots]
     out = ROOT / "bench" / "results" / "swarm.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"machine": machine(), "rows": rows}, indent=1) + "\n")
+    write_result(out, {"rows": rows})
     print(f"{'robots':>6} {'reduction':>12} {'arena (m)':>13} {'wall s':>7} {'x real time':>11} {'us/robot-tick':>13}")
     for r in rows:
         print(f"{r['robots']:>6} {r['reduction']:>12} {r['arena_m'][0]:5.2f} x {r['arena_m'][1]:5.2f} "

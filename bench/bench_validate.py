@@ -14,6 +14,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from record import write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -36,8 +37,7 @@ def main() -> int:
     report = json.loads(done.stdout)
     report["bench_wall_seconds"] = round(wall, 1)
     out = ROOT / "bench" / "results" / f"validate-{report['task']}-{args.trials}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=1) + "\n")
+    write_result(out, report)
     per_trial = report["trial_wall_seconds"]
     print(f"{args.fsa}: {args.trials} scenarios on {args.workers} workers in {wall:.0f} s "
           f"(median trial {per_trial[len(per_trial) // 2]:.1f} s, slowest {per_trial[-1]:.1f} s)")

@@ -5,7 +5,7 @@ the plausibility reduction, and offline evolution copied to the robots.
 
 Writes, under --out: paper/, none/, plausibility/, offline/ and from-offline/ (each as
 ``fsa-evolve swarm --out`` writes it), and summary.md / summary.json with the tables; and the
-compact result file bench/results/swarm.json (the summaries, the comparisons, the offline GA).
+compact result file bench/results/swarm_experiments.json (the summaries, the comparisons, the offline GA).
 """
 
 from __future__ import annotations
@@ -77,7 +77,7 @@ def main() -> int:
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     (out / "summary.json").write_text(json.dumps({"summaries": summaries, "comparisons": comparisons,
                                                   "offline": offline.summary()}, indent=1) + "\n")
-    write_result(RESULTS / "swarm.json", {"runs": args.runs, "paper_runs": args.paper_runs, "seed": args.seed,
+    write_result(RESULTS / "swarm_experiments.json", {"runs": args.runs, "paper_runs": args.paper_runs, "seed": args.seed,
                                           "workers": args.workers, "summaries": summaries, "comparisons": comparisons,
                                           "offline": offline.summary(), "wall_seconds": time.perf_counter() - t0})
     print("\n".join(lines))
