@@ -72,7 +72,6 @@ def test_the_command_line_runs_on_a_local_dask_cluster(tmp_path):
 def test_evolve_runs_on_an_existing_cluster_given_by_its_scheduler_address(tmp_path):
     import subprocess
     import sys
-    import time
     from pathlib import Path
 
     from rosutil import free_port, stop_group
@@ -86,8 +85,7 @@ def test_evolve_runs_on_an_existing_cluster_given_by_its_scheduler_address(tmp_p
     worker = subprocess.Popen([str(dask), "worker", address, "--nthreads", "1", "--nworkers", "2", "--no-dashboard"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True,
                               cwd=tmp_path)
-    try:
-        time.sleep(1)
+    try:  # the client waits for the scheduler, and the jobs for the workers: no sleep needed
         a, b = tmp_path / "cluster", tmp_path / "serial"
         cli("evolve", "--task", "grasp", "--generations", "3", "--population", "20", "--scheduler", address,
             "--out", str(a), check=True, timeout=180)

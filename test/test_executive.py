@@ -5,10 +5,12 @@ FSA files."""
 from __future__ import annotations
 
 import json
+import queue
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from contextlib import contextmanager
 from pathlib import Path
@@ -73,16 +75,44 @@ def test_a_run_can_be_preempted_and_started_again(tmp_path: Path) -> None:
     assert seen["outcome"] == "succeeded", seen
 
 
+class _Lines:
+    """The lines a process prints, read as they come (a thread), so a test can wait for one."""
+
+    def __init__(self, proc: subprocess.Popen) -> None:
+        self.lines: queue.Queue = queue.Queue()
+        self.seen: list[str] = []
+        self.thread = threading.Thread(target=lambda: [self.lines.put(x) for x in proc.stdout], daemon=True)
+        self.thread.start()
+
+    def wait_for(self, text: str, timeout: float = 60) -> None:
+        deadline = time.monotonic() + timeout
+        while text not in self.seen:
+            left = deadline - time.monotonic()
+            assert left > 0, f"no {text!r} within {timeout} s; seen {self.seen[-5:]}"
+            try:
+                self.seen.append(self.lines.get(timeout=left).strip())
+            except queue.Empty:
+                pass
+
+    def rest(self, timeout: float = 90) -> str:
+        self.thread.join(timeout)
+        while not self.lines.empty():
+            self.seen.append(self.lines.get_nowait().strip())
+        return "\n".join(self.seen)
+
+
 def test_a_skill_server_killed_mid_run_aborts_the_run_with_a_reason(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, \
             node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=1.0") as server, \
             node(env, "executive.py", "_skill_timeout:=3"):
         proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "60"], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True)
         try:
-            time.sleep(4)
+            lines = _Lines(proc)
+            lines.wait_for("STEP 1")  # mid-run: the second skill (1 s) is under way
             stop_group(server)
-            out, err = proc.communicate(timeout=60)
+            proc.wait(timeout=60)
+            out = lines.rest()
         finally:
             stop_group(proc)
     seen = json.loads([ln for ln in out.splitlines() if ln.startswith("{")][-1])
@@ -100,20 +130,22 @@ def test_a_roscore_restarted_mid_run_the_run_ends_with_its_outcome_and_new_nodes
             node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=1.0"), node(env, "executive.py"):
         core = handle[0]
         proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "90"], env=env,
-                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True)
         try:
-            time.sleep(4)
+            lines = _Lines(proc)
+            lines.wait_for("STEP 1")  # mid-run
             core.kill()
-            time.sleep(2)
+            time.sleep(2)  # the master stays down for 2 s
             core.start()
             restarted = time.monotonic()
-            out, err = proc.communicate(timeout=90)
+            proc.wait(timeout=90)
+            out = lines.rest()
         finally:
             stop_group(proc)
         again = check(env, "run", str(REACH))
-    lines = [ln for ln in out.splitlines() if ln.startswith("{")]
-    assert lines, err[-2000:]
-    first = json.loads(lines[-1])
+    reports = [ln for ln in out.splitlines() if ln.startswith("{")]
+    assert reports, out[-2000:]
+    first = json.loads(reports[-1])
     assert first["finished"] and first["outcome"] == "succeeded", json.dumps(first)
     assert first["ended_at"] > restarted and first["goals_after_result"] == 0, first
     assert again["outcome"] == "succeeded" and again["goals"] == again["steps"] > 1, again
@@ -135,12 +167,15 @@ def test_a_skill_server_respawned_under_its_name_mid_run_is_used_by_the_next_run
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         try:
             proc = subprocess.Popen([sys.executable, str(CHECK), "run", str(REACH), "60"], env=env,
-                                    stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                                    stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                                    start_new_session=True)
             try:
-                time.sleep(6)
+                lines = _Lines(proc)
+                lines.wait_for("STEP 1")  # mid-run
                 old = _pid_of(env, "/skill_server")
                 os.kill(old, signal.SIGKILL)
-                out, err = proc.communicate(timeout=60)
+                proc.wait(timeout=60)
+                out = lines.rest()
             finally:
                 stop_group(proc)
             deadline = time.monotonic() + 30

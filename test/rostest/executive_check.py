@@ -4,6 +4,9 @@ action and prints one JSON line of what it saw.
 
     executive_check.py run FSA_PATH [TIMEOUT]      run once, report result and introspection
     executive_check.py preempt FSA_PATH            start, cancel after step 2, start again
+
+While a run goes on it prints "STEP N" after each step, so a test can act mid-run on that
+condition instead of after a guessed time.
 """
 
 import json
@@ -25,9 +28,9 @@ def main():
     timeout = float(sys.argv[3]) if len(sys.argv) > 3 else 60.0
     rospy.init_node("executive_check", anonymous=True, disable_signals=True)
     statuses, transitions, structures = [], [], []
-    rospy.Subscriber("/executive/status", ExecutiveStatus, statuses.append)
-    rospy.Subscriber("/executive/transitions", FsaTransition, transitions.append)
-    rospy.Subscriber("/executive/structure", FsaStructure, structures.append)
+    subscribers = [rospy.Subscriber("/executive/status", ExecutiveStatus, statuses.append),
+                   rospy.Subscriber("/executive/transitions", FsaTransition, transitions.append),
+                   rospy.Subscriber("/executive/structure", FsaStructure, structures.append)]
     goals = []
     for name in SKILLS:
         rospy.Subscriber(f"/skills/{name}/goal", SkillActionGoal, lambda m: goals.append(time.monotonic()))
@@ -35,7 +38,9 @@ def main():
     if not client.wait_for_server(rospy.Duration(20)):
         print(json.dumps({"error": "no executive"}))
         return
-    time.sleep(0.5)  # let the subscriptions connect
+    deadline = time.monotonic() + 20  # the executive publishes these from its start: wait until connected
+    while any(s.get_num_connections() == 0 for s in subscribers) and time.monotonic() < deadline:
+        time.sleep(0.02)
     out = {}
     if mode == "preempt":
         steps = []
@@ -48,7 +53,7 @@ def main():
         client.wait_for_result(rospy.Duration(timeout))
         out["first"] = {"state": GoalStatus.to_string(client.get_state()), "outcome": client.get_result().outcome,
                         "steps": client.get_result().steps, "cancel_seconds": time.monotonic() - t0}
-    client.send_goal(RunFsaGoal(fsa_path=path))
+    client.send_goal(RunFsaGoal(fsa_path=path), feedback_cb=lambda f: print(f"STEP {f.step}", flush=True))
     finished = client.wait_for_result(rospy.Duration(timeout))
     ended = time.monotonic()
     result = client.get_result()
