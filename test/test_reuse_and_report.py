@@ -142,9 +142,12 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
     assert shipped["task"] == name
     seed = shipped["provenance"]["seed"]
     out = tmp_path / "again"
-    cli("evolve", "--task", name, "--seed", str(seed), "--out", str(out), check=True, timeout=900)
+    done = cli("evolve", "--task", name, "--seed", str(seed), "--out", str(out), check=True, timeout=900)
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
+    if name == "reach":  # the lines the README shows of make evolve
+        assert "evolved an FSA for task 'reach': 55 generations (stopped: target), 5500 evaluations," in done.stdout
+        assert "confirmed on 100 fresh scenarios: 100% success (95 % CI 96% to 100%), 3 states" in done.stdout
 
 
 def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks() -> None:
