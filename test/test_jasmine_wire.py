@@ -169,6 +169,29 @@ def test_uploads_over_a_noisy_link_are_installed_whole(corrupt):
     assert (retransmitted == 0) == (corrupt == 0.0)
 
 
+def test_an_upload_whose_answer_is_lost_is_unconfirmed_never_wrong():
+    """At 50 % corruption many uploads run out of time; whatever they say, the robot holds the
+    new phenome when they say installed, the old one when they say not, one of the two when
+    they say unconfirmed, and some unconfirmed ones were in fact installed (the answer lost)."""
+    robot = JasmineFirmware(1, HAND)
+    link = _LossyLoopback(robot, 0.5, seed=4)
+    said = {"installed": 0, "not": 0, "unconfirmed": 0, "unconfirmed but installed": 0}
+    for k in range(1, 301):
+        before, new = robot.phenome, sized(512, param=k % 250 + 1)
+        result = link.upload(new, k)
+        if result.installed:
+            assert robot.phenome == new and not result.unconfirmed
+            said["installed"] += 1
+        elif result.unconfirmed:
+            assert robot.phenome in (before, new) and result.reason.startswith("unconfirmed: ")
+            said["unconfirmed"] += 1
+            said["unconfirmed but installed"] += robot.phenome == new
+        else:
+            assert robot.phenome == before
+            said["not"] += 1
+    assert said["unconfirmed but installed"] > 0 and said["not"] > 0 and said["installed"] > 200, said
+
+
 def test_an_upload_gives_up_within_its_total_time_and_says_why():
     robot = JasmineFirmware(1, HAND)
     link = _LossyLoopback(robot, 1.0, seed=0)  # every frame corrupted

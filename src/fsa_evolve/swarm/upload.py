@@ -33,12 +33,17 @@ class RetryPolicy:
 
 @dataclass(frozen=True)
 class UploadResult:
+    """``installed``: the robot said so. An upload that ran out of time after every chunk and
+    an END went out is ``unconfirmed``: the robot may have installed it and its answer been
+    lost (its periodic PHENOME report, or another upload of the same bytes, tells)."""
+
     installed: bool
     status: UploadStatus | None  # the robot's last word, None if it never answered
     reason: str
     frames_sent: int
     retransmissions: int  # frames sent beyond the one pass a perfect line needs
     seconds: float
+    unconfirmed: bool = False
 
 
 def upload(send: Callable[[bytes], None], receive: Callable[[float], StatusReply | None], robot: int,
@@ -56,14 +61,18 @@ def upload(send: Callable[[bytes], None], receive: Callable[[float], StatusReply
     missing = frozenset(range(chunks))
     resend_chunks = True
     last: StatusReply | None = None
+    everything_sent = False  # every chunk and an END went out at least once since BEGIN was answered
 
-    def result(installed: bool, reason: str) -> UploadResult:
+    def result(installed: bool, reason: str, unconfirmed: bool = False) -> UploadResult:
         return UploadResult(installed, last.status if last else None, reason, sent, sent - (chunks + 2),
-                            clock() - start)
+                            clock() - start, unconfirmed)
 
     while True:
         if clock() >= deadline:
             heard = f"last status {last.status.name.lower()}" if last else "no answer"
+            if everything_sent:
+                return result(False, f"unconfirmed: robot {robot} did not confirm the upload within {policy.total:g} s "
+                              f"({heard}); it may have installed it: its phenome report tells", unconfirmed=True)
             return result(False, f"robot {robot} did not complete the upload within {policy.total:g} s ({heard})")
         try:
             if phase_begin:
@@ -76,6 +85,7 @@ def upload(send: Callable[[bytes], None], receive: Callable[[float], StatusReply
                         sent += 1
                 send(end_frame(robot, upload_id, crc))
                 sent += 1
+                everything_sent = everything_sent or resend_chunks
         except OSError as exc:
             return result(False, f"line down while sending: {exc}")
         reply = _await(receive, upload_id, min(wait, max(0.0, deadline - clock())), clock)
@@ -91,6 +101,7 @@ def upload(send: Callable[[bytes], None], receive: Callable[[float], StatusReply
             phase_begin, missing, resend_chunks = False, parse_bitmap(reply.detail, chunks), True
         else:  # UNKNOWN_UPLOAD: the robot lost the upload (BEGIN never arrived, or it restarted)
             phase_begin, missing, resend_chunks = True, frozenset(range(chunks)), True
+            everything_sent = False
 
 
 def _await(receive: Callable[[float], StatusReply | None], upload_id: int, timeout: float,
