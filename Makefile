@@ -51,6 +51,8 @@ bench: deps
 	@$(RUN) python bench/bench_validate.py
 	@$(RUN) python bench/bench_swarm.py
 	@$(RUN) python bench/bench_dask.py
+	@$(RUN) python bench/bench_upload.py
+	@$(RUN) python bench/make_results.py
 
 clean:
 	rm -rf build build.log

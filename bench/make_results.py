@@ -1,0 +1,312 @@
+"""docs/results.md and docs/performance.md, made from the result files in bench/results/.
+
+    python bench/make_results.py            # write both documents
+    python bench/make_results.py --check    # exit 1 if either differs from what the files give
+
+Every table and figure of the two documents is computed here from a committed result file
+(JSON with the command that made it, the commit, the date and the machine); the documents
+name the file under each table. To change a number, run the command again and then this
+script; never edit the documents by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+from typing import Any
+
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.evaluation import wilson_interval
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "bench" / "results"
+DOCS = ROOT / "docs"
+PROVENANCE = ("command", "commit", "date", "machine")
+
+# What the papers report, for comparison (the papers' own figures, not measured here).
+PAPER = {"reach": "the paper: 1,633 generations; 323 of 395 starts (82 %)",
+         "stack": "the paper: 603 generations; 20 of 20 scenarios"}
+TASKS = {  # task -> what it asks, in one line
+    "grasp": "the symbolic grasp world: detect, move the gripper, check the alignment, grasp, check the grasp",
+    "reach": "drive to an object with a net-made motion and push it 5 cm (no hand-made motion offered)",
+    "stack_approach": "stack two objects of different shapes, with every skill of the world (approach included) "
+                      "and the evolved reach FSA",
+    "stack_approach_flat": "the same without the reach FSA",
+    "stack": "stack two objects with the evolved reach FSA as a skill, and no hand-made motion",
+}
+REUSE = (("stack_approach", "stack_approach_flat"),)  # (with the reach FSA, without it), both in TASKS
+
+
+class MissingResult(Exception):
+    pass
+
+
+def load(name: str) -> dict[str, Any]:
+    path = RESULTS / name
+    if not path.is_file():
+        raise MissingResult(f"{path.relative_to(ROOT)}: missing; run the command that makes it (see bench/)")
+    data = json.loads(path.read_text())
+    missing = [k for k in PROVENANCE if k not in data]
+    if missing:
+        raise MissingResult(f"{path.relative_to(ROOT)}: no {missing[0]!r}: every result file records "
+                            + ", ".join(PROVENANCE))
+    return data
+
+
+def pct(x: float, digits: int = 1) -> str:
+    return f"{100 * x:.{digits}f} %"
+
+
+def rate(successes: int, trials: int) -> str:
+    low, high = wilson_interval(successes, trials)
+    return f"{pct(successes / trials)} ({successes}/{trials}; {pct(low)} to {pct(high)})"
+
+
+def source(name: str, data: dict[str, Any]) -> str:
+    m = data["machine"]
+    return (f"*`bench/results/{name}`: `{data['command']}` at {data['commit']}, {data['date']}, "
+            f"{m['cpu']}, {m['cores']} cores, {m['memory_gib']} GiB, Python {m['python']}.*")
+
+
+def table(header: list[str], rows: list[list[str]], align: str) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "|".join(align) + "|",
+            *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+# --- results.md ---------------------------------------------------------------------------------
+
+
+def seeds_section(task: str) -> list[str]:
+    name = f"seeds-{task}.json"
+    data = load(name)
+    what = TASKS[task]
+    rows, lines = data["rows"], [f"### `{task}`", "", what[0].upper() + what[1:] + ".", ""]
+    n = data["test_trials"]
+    body = []
+    for r in rows:
+        drake = rate(r["drake_successes"], r["drake_trials"]) if r["drake_trials"] else ""
+        body.append([str(r["seed"]), str(r["generations"]), r["stop_reason"], str(r["states"]),
+                     f"{r['seconds']:.0f}", rate(r["symbolic_successes"], r["symbolic_trials"])]
+                    + ([drake] if any(x["drake_trials"] for x in rows) else []))
+    header = ["seed", "generations", "stopped", "states", "wall s", f"success on {n} fresh scenarios"]
+    if any(r["drake_trials"] for r in rows):
+        header.append("Drake")
+    lines += table(header, body, ["---:"] * 5 + [":--"] * (len(header) - 5))
+    converged = [r["generations"] for r in rows if r["stop_reason"] == "target"]
+    pooled = sum(r["symbolic_successes"] for r in rows), sum(r["symbolic_trials"] for r in rows)
+    reached = sum(r["symbolic_successes"] / r["symbolic_trials"] >= 0.98 for r in rows)
+    summary = (f"{len(converged)} of {len(rows)} seeds converge (stop on the target)"
+               + (f", after a median of {statistics.median(converged):g} generations ({min(converged)} to "
+                  f"{max(converged)})" if converged else "")
+               + f"; pooled success {rate(*pooled)}; {reached} of {len(rows)} at 98 % or more.")
+    lines += ["", summary]
+    if task in PAPER:
+        lines += ["", f"For comparison, {PAPER[task]}."]
+    return lines + ["", source(name, data), ""]
+
+
+def reuse_section() -> list[str]:
+    lines = ["## Reuse", "",
+             "The same scenarios with and without the evolved reach FSA among the skills:", ""]
+    body = []
+    for with_fsa, without in REUSE:
+        for task in (with_fsa, without):
+            rows = load(f"seeds-{task}.json")["rows"]
+            converged = [r["generations"] for r in rows if r["stop_reason"] == "target"]
+            pooled = sum(r["symbolic_successes"] for r in rows), sum(r["symbolic_trials"] for r in rows)
+            worst = min(r["symbolic_successes"] / r["symbolic_trials"] for r in rows)
+            calls = "yes" if task in (with_fsa,) else "no"
+            body.append([f"`{task}`", calls, f"{len(converged)} of {len(rows)}",
+                         f"{statistics.median(converged):g}" if converged else "none", rate(*pooled), pct(worst)])
+    lines += table(["task", "reach FSA offered", "converge", "median generations", "pooled success", "worst seed"],
+                   body, [":--", ":--", "---:", "---:", ":--", "---:"])
+    return lines + ["", "(From the `seeds-*.json` files of the sections above.)", ""]
+
+
+def odds_section() -> list[str]:
+    name = "drake_odds.json"
+    data = load(name)
+    lines = ["## The shipped FSAs in Drake", "",
+             "`fsa-evolve validate` runs every trial twice on the same scenario: in the symbolic world and "
+             "with Drake-backed skills. With `--odds symbolic` (the default) Drake's push, grasp and place "
+             "first draw the symbolic world's odds (0.9, 0.6, 0.8), as evolution saw them, so a Drake "
+             "success is physics *and* that coin: the number says how the FSA does in a world as "
+             "unreliable as the one it was evolved in, with real kinematics and contact. With "
+             "`--odds none` physics alone decides: the number says what the physics allows, with "
+             "skills that never fail by chance.", ""]
+    by = {}
+    for r in data["rows"]:
+        by.setdefault(r["fsa"], {})[r["odds"]] = r
+    body = []
+    for fsa, modes in by.items():
+        s, n = modes["symbolic"], modes["none"]
+        body.append([f"`{fsa}`", str(s["trials"]), rate(s["symbolic_successes"], s["trials"]),
+                     rate(s["drake_successes"], s["trials"]), rate(n["drake_successes"], n["trials"]),
+                     f"{s['wall_seconds'] + n['wall_seconds']:.0f}"])
+    lines += table(["FSA", "scenarios", "symbolic", "Drake, `--odds symbolic`", "Drake, `--odds none`", "wall s"],
+                   body, [":--", "---:", ":--", ":--", ":--", "---:"])
+    return lines + ["", source(name, data), ""]
+
+
+SWARM_LABELS = {"paper": "as the paper", "none": "no reduction", "plausibility": "plausibility checks",
+                "from-offline": "started from the offline-evolved automaton"}
+
+
+def swarm_section() -> list[str]:
+    name = "swarm_experiments.json"
+    data = load(name)
+    lines = ["## The swarm", "",
+             "25 minutes × 20 robots per run, every robot starting from the hand-written automaton; "
+             "intervals are percentile bootstraps over runs (the robots of one run share clones). The paper "
+             "(Jasmine IIIp robots, 6 runs) reports more than 75 % of the unclustered robots with positive "
+             "fitness, more than 33 % showing collision avoidance, and most robots clustered.", ""]
+    body = []
+    for key, s in data["summaries"].items():
+        cells = [f"{pct(s[k])} ({pct(s[k + '_ci95'][0])} to {pct(s[k + '_ci95'][1])})"
+                 for k in ("unclustered_positive_fitness", "collision_avoidance", "clustered")]
+        body.append([SWARM_LABELS.get(key, key), str(s["runs"]), *cells, f"{s['mean_fitness']:.0f}",
+                     f"{s['peak_ram']:.0f}"])
+    lines += table(["experiment", "runs", "unclustered with positive fitness", "unclustered avoiding collisions",
+                    "clustered at the end", "mean fitness", "peak RAM, bytes (mean of runs)"],
+                   body, [":--", "---:", ":--", ":--", ":--", "---:", "---:"])
+    lines += ["", "Differences of means (bootstrap 95 % intervals):", ""]
+    body = [[k, *(f"{100 * c[m]['difference']:+.1f} points ({100 * c[m]['ci95'][0]:+.1f} to "
+                  f"{100 * c[m]['ci95'][1]:+.1f})" for m in ("collision_avoidance", "clustered"))]
+            for k, c in data["comparisons"].items()]
+    lines += table(["comparison", "collision avoidance", "clustered"], body, [":--", ":--", ":--"])
+    o = data["offline"]
+    lines += ["", f"The offline GA ({o['generations']} generations × {o['population']} automata, each scored by a "
+                  f"{o['minutes_per_evaluation']:g}-minute swarm of {o['robots']} robots running it) raised the "
+                  f"swarm's fitness from {o['start_fitness']:.1f} to {o['best_fitness']:.1f} in {o['seconds']:.0f} s "
+                  f"({o['best_states']} states, {o['best_bytes']} bytes).", "", source(name, data), ""]
+    return lines
+
+
+def upload_section() -> list[str]:
+    name = "upload.json"
+    data = load(name)
+    lines = ["## Uploads over a noisy link", "",
+             "512-byte phenomes uploaded through `SimulatedStation` on a pseudo-terminal, every frame in either "
+             "direction corrupted (one bit flipped) with the given probability, with the bridge's retry "
+             "settings (10 s at most per upload). After each upload the robot's phenome is checked: it must be "
+             "the new one if the upload says installed, the old one if it says not, and one of the two if it "
+             "says unconfirmed (time ran out after every chunk and an END went out: the robot's answer may be "
+             "what was lost). Anything else counts as a wrong phenome held.", ""]
+    body = [[pct(r["corruption"], 0), str(r["uploads"]), f"{r['installed']} ({pct(r['share_installed'])})",
+             f"{r['unconfirmed']} ({r['unconfirmed_but_installed']})", str(r["wrong_phenome_held"]),
+             f"{r['retransmissions_mean']:.2f}", f"{1000 * r['seconds_median']:.1f}",
+             f"{1000 * r['seconds_p99']:.0f}"] for r in data["rows"]]
+    lines += table(["corruption", "uploads", "installed", "unconfirmed (in fact installed)", "wrong phenome held",
+                    "frames resent per upload", "median ms", "p99 ms"], body, ["---:"] * 8)
+    return lines + ["", source(name, data), ""]
+
+
+def results_md() -> str:
+    lines = ["# Results", "",
+             "Generated by `python bench/make_results.py` from the result files in `bench/results/`; do not "
+             "edit. Each table names its file, the command that made it, the commit and the machine. "
+             "Success rates carry 95 % Wilson intervals.", "",
+             "## Evolution, seed by seed", "",
+             "Each task evolved with seeds 1 to 10 (`grasp`: 1 to 6) at its default settings "
+             "(`config/<task>.yaml`), each best FSA then re-tested on fresh scenarios drawn with another "
+             "seed than any it was evolved on. Runs went two at a time on the two cores, beside other work, so "
+             "the wall times are those of a busy machine.", ""]
+    for task in TASKS:
+        lines += seeds_section(task)
+    lines += reuse_section() + odds_section() + swarm_section() + upload_section()
+    return "\n".join(lines).rstrip() + "\n"
+
+
+# --- performance.md -----------------------------------------------------------------------------
+
+
+def performance_md() -> str:
+    lines = ["# Performance", "",
+             "Generated by `python bench/make_results.py` from the result files in `bench/results/`; do not "
+             "edit. Wall-clock figures on a shared machine move between runs; each table names the run it "
+             "comes from. None of them is asserted by a test.", ""]
+    engine = load("engine.json")
+    i = engine["interpreter"]
+    lines += ["## Interpreter and GA", "", "`python bench/bench_engine.py`:", ""]
+    body = [["evolved `grasp` FSA", f"{i['steps_per_s']:,.0f} steps/s", f"{i['episodes_per_s']:,.0f} episodes/s",
+             f"{i['mean_steps']:.1f}"],
+            ["random FSAs", f"{i['random_fsa_steps_per_s']:,.0f} steps/s",
+             f"{i['random_fsa_episodes_per_s']:,.0f} episodes/s", f"{i['random_fsa_mean_steps']:.1f}"]]
+    body += [[f"shipped `{r['task']}` FSA", f"{r['us_per_step']:.1f} µs/step", f"{r['episodes_per_s']:,.0f} episodes/s",
+              f"{r['mean_steps']:.1f}"] for r in engine["shipped"]]
+    lines += table(["interpreter", "speed", "episodes", "steps per episode"], body, [":--", "---:", "---:", "---:"])
+    lines += ["", "The whole GA on `grasp` (population 100, breeding, evaluation and selection included):", ""]
+    body = [[str(r["trials"]), str(r["workers"]), f"{r['evaluations_per_s']:,.0f}", f"{r['episodes_per_s']:,.0f}",
+             pct(r["main_cpu_share"], 0)] for r in engine["ga"]]
+    lines += table(["trials per evaluation", "workers", "evaluations/s", "episodes/s", "main process CPU"], body,
+                   ["---:"] * 5)
+    c = engine["capacity"]
+    lines += ["", f"Parallel capacity of the machine for this workload: {c['capacity']:.2f} cores of 2 (a batch "
+                  f"alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s).", "",
+              source("engine.json", engine), ""]
+    drake = load("drake.json")
+    lines += ["## Drake", "", "`python bench/bench_drake.py`: IK queries (collision-free, 2 mm, approach within "
+              "0.2 rad, nominal pose and 12 restarts) at random points over the map's grid; simulations with "
+              "lagged contact, IK paths included.", ""]
+    body = [[f"IK, {mode.replace('_', ' ')}", f"median {r['median_ms']:.0f} ms, p95 {r['p95_ms']:.0f} ms",
+             pct(r["reachable"], 0) + " reachable"] for mode, r in drake["ik"].items()]
+    for key, label, verb in (("push", "push simulation", "succeeded"), ("grasp_place", "grasp and place", "stacked")):
+        r = drake[key]
+        body.append([label, f"{r['wall_per_sim_second']:.2f} wall s per simulated s", f"{r['succeeded']} of "
+                     f"{r['runs']} {verb}"])
+    lines += table(["measure", "figure", "outcome"], body, [":--", ":--", ":--"])
+    odds = load("drake_odds.json")
+    lines += ["", "Validation wall time (2 workers), from the Drake validations of the shipped FSAs:", ""]
+    body = [[f"`{r['fsa']}`", r["odds"], str(r["trials"]), f"{r['wall_seconds']:.0f}",
+             f"{r['wall_seconds'] / r['trials']:.2f}"] for r in odds["rows"]]
+    lines += table(["FSA", "odds", "scenarios", "wall s", "s per scenario"], body,
+                   [":--", ":--", "---:", "---:", "---:"])
+    lines += ["", source("drake.json", drake), "", source("drake_odds.json", odds), ""]
+    swarm = load("swarm.json")
+    lines += ["## The swarm simulator", "", "`python bench/bench_swarm.py`, one core, a 25-minute run:", ""]
+    body = [[str(r["robots"]), r["reduction"], f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m",
+             f"{r['wall_s_median']:.2f}", f"{r['times_real_time']:,.0f}", f"{r['us_per_robot_tick']:.1f}"]
+            for r in swarm["rows"]]
+    lines += table(["robots", "reduction", "arena", "wall s (median)", "× real time", "µs per robot and tick"],
+                   body, ["---:", ":--", ":--", "---:", "---:", "---:"])
+    lines += ["", source("swarm.json", swarm), ""]
+    upload = load("upload.json")
+    lines += ["## Uploads", "", "Time per 512-byte upload through the simulated station (a pseudo-terminal: "
+              "its own latency is well under a millisecond), from the reliability bench of "
+              "[results.md](results.md):", ""]
+    body = [[pct(r["corruption"], 0), f"{1000 * r['seconds_median']:.1f}", f"{1000 * r['seconds_p99']:.0f}",
+             f"{1000 * r['seconds_max']:.0f}"] for r in upload["rows"]]
+    lines += table(["corruption", "median ms", "p99 ms", "max ms"], body, ["---:"] * 4)
+    lines += ["", source("upload.json", upload)]
+    return "\n".join(lines).rstrip() + "\n"
+
+
+DOCUMENTS = {"results.md": results_md, "performance.md": performance_md}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 on a difference")
+    args = parser.parse_args()
+    try:
+        made = {name: make() for name, make in DOCUMENTS.items()}
+    except MissingResult as exc:
+        print(f"make_results: error: {exc}", file=sys.stderr)
+        return 2
+    stale = [name for name, text in made.items()
+             if not (DOCS / name).is_file() or (DOCS / name).read_text() != text]
+    if args.check:
+        for name in stale:
+            print(f"docs/{name} differs from what bench/results/ gives: run python bench/make_results.py")
+        return 1 if stale else 0
+    for name, text in made.items():
+        write_atomic(DOCS / name, text)
+        print(f"wrote docs/{name}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""The documentation against the evidence: the result documents are what the committed result
+files give, every result file they cite exists and says where it came from, and the README
+stays a user's guide."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+
+from conftest import ROOT
+
+DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def test_results_and_performance_are_what_the_result_files_give():
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "make_results.py"), "--check"], capture_output=True,
+                          text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_every_cited_result_file_exists_and_records_its_provenance():
+    cited = {name for doc in DOCS for name in re.findall(r"bench/results/([\w.-]+\.json)", doc.read_text())}
+    assert {"upload.json", "drake_odds.json", "seeds-reach.json", "swarm_experiments.json", "engine.json"} <= cited
+    for name in sorted(cited):
+        data = json.loads((ROOT / "bench" / "results" / name).read_text())
+        for key in ("command", "commit", "date", "machine"):
+            assert data.get(key), (name, key)
+
+
+def test_the_readme_is_a_users_guide():
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 400
+    assert text.splitlines()[0] == "# fsa_evolve"
+    assert "make evolve" in text and "make test" in text
+    for doc in DOCS:
+        words = doc.read_text()
+        for pattern in (r"\bissue \d", r"\bseed 00\d", r"prior_art", r"\b(last|this|previous) session\b",
+                        r"\bI (first|had|put|found|tried|think)\b"):
+            assert not re.search(pattern, words, re.IGNORECASE), (doc.name, pattern)
