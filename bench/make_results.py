@@ -211,8 +211,8 @@ def results_md() -> str:
              "Success rates carry 95 % Wilson intervals.", "",
              "## Evolution, seed by seed", "",
              "Each task evolved with seeds 1 to 10 (`grasp`: 1 to 6) at its default settings "
-             "(`config/<task>.yaml`), each best FSA then re-tested on fresh scenarios drawn with another "
-             "seed than any it was evolved on. Runs went two at a time on the two cores, beside other work, so "
+             "(`config/<task>.yaml`), each best FSA then re-tested on fresh scenarios from a random stream "
+             "that evolution never draws from (`fsa-evolve report`, seed 1). Runs went two at a time on the two cores, beside other work, so "
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
