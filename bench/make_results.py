@@ -36,8 +36,9 @@ TASKS = {  # task -> what it asks, in one line
                       "and the evolved reach FSA",
     "stack_approach_flat": "the same without the reach FSA",
     "stack": "stack two objects with the evolved reach FSA as a skill, and no hand-made motion",
+    "stack_flat": "the same without the reach FSA: the motion must come from an evolved net",
 }
-REUSE = (("stack_approach", "stack_approach_flat"),)  # (with the reach FSA, without it), both in TASKS
+REUSE = (("stack", "stack_flat"), ("stack_approach", "stack_approach_flat"))  # (with the reach FSA, without it), both in TASKS
 
 
 class MissingResult(Exception):
