@@ -3,14 +3,14 @@
 import re
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 VERSION = re.search(r"<version>([^<]+)</version>", Path(__file__).with_name("package.xml").read_text()).group(1)
 
 setup(
     name="fsa_evolve",
     version=VERSION,
-    packages=["fsa_evolve", "fsa_evolve.tasks", "fsa_evolve.ros", "fsa_evolve.drake"],
+    packages=find_packages("src"),  # every package under src/, so a new one is never left out
     package_dir={"": "src"},
     package_data={"fsa_evolve.drake": ["models/*.urdf"], "fsa_evolve": ["data/*.npz"]},
     python_requires=">=3.11",

@@ -15,9 +15,9 @@ from pathlib import Path
 
 from fsa_evolve.config import make_config
 from fsa_evolve.engine import Engine, Job
-from fsa_evolve.evaluation import make_rng
+from fsa_evolve.streams import make_rng
 from fsa_evolve.executors import make_executor
-from fsa_evolve.fsa import CompiledFsa
+from fsa_evolve.runtime import compile_fsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.genome import genome_to_fsa, random_genome
 from fsa_evolve.tasks import get_task
@@ -30,7 +30,7 @@ ORIGINAL_EVALS_PER_S = 154.0  # the original Graph-Evolve: stacking GA, one tria
 def bench_episodes(episodes: int) -> dict:
     task = get_task("grasp")
     fsa = load_fsa(ROOT / "bench" / "grasp_solution.yaml", task.library.specs)
-    compiled = CompiledFsa(fsa, task.library)
+    compiled = compile_fsa(fsa, task.library)
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
     steps = 0
@@ -42,7 +42,7 @@ def bench_episodes(episodes: int) -> dict:
     import numpy as np
 
     rng = np.random.default_rng(0)
-    randoms = [CompiledFsa(genome_to_fsa(random_genome(task.library.specs, rng=rng, n_states=12)),
+    randoms = [compile_fsa(genome_to_fsa(random_genome(task.library.specs, rng=rng, n_states=12)),
                            task.library) for _ in range(200)]
     r_steps = 0
     start = time.perf_counter()
@@ -64,7 +64,7 @@ def bench_shipped(name: str, episodes: int) -> dict | None:
     if not path.is_file():
         return None
     task = get_task(name)
-    compiled = CompiledFsa(load_fsa(path, task.library.specs), task.library)
+    compiled = compile_fsa(load_fsa(path, task.library.specs), task.library)
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
     steps = 0

@@ -13,8 +13,8 @@ import json
 import sys
 
 from fsa_evolve.errors import FsaEvolveError
-from fsa_evolve.evaluation import VALIDATE_STREAM, make_rng
-from fsa_evolve.fsa import CompiledFsa
+from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.runtime import compile_fsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.tasks import get_task
 from fsa_evolve.tasks.manipulation import SymbolicWorld
@@ -25,13 +25,13 @@ def judge(fsa_path: str, report_path: str) -> dict:
         report = json.load(handle)
     task = get_task(report["task"])
     make = task.make_world
-    compiled = CompiledFsa(load_fsa(fsa_path, task.library.specs), task.library)
+    compiled = compile_fsa(load_fsa(fsa_path, task.library.specs), task.library)
     drake = {r["trial"]: r["drake"] for r in report["per_trial"]}
     now = {}
     for k in sorted(drake):
-        scenario = make.make_scenario(make_rng(report["seed"], VALIDATE_STREAM, k, 0))
+        scenario = make.make_scenario(make_rng(report["seed"], Stream.VALIDATE, k, 0))
         world = SymbolicWorld(scenario, make.config, make.rmap)
-        episode = compiled.run(world, rng=make_rng(report["seed"], VALIDATE_STREAM, k, 1), budget=report["budget"])
+        episode = compiled.run(world, rng=make_rng(report["seed"], Stream.VALIDATE, k, 1), budget=report["budget"])
         now[k] = bool(task.score(world, episode)[1])
     return {"fsa": fsa_path, "trials": len(now), "symbolic_now": sum(now.values()),
             "symbolic_then": report["symbolic_successes"], "drake": report["successes"],

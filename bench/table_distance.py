@@ -25,7 +25,7 @@ from bench_engine import machine  # noqa: E402
 
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.reachability import ObjectSpec, query, query_down  # noqa: E402
-from fsa_evolve.evaluation import make_rng  # noqa: E402
+from fsa_evolve.streams import make_rng  # noqa: E402
 from fsa_evolve.reachability import load_map  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -9,6 +9,8 @@ trials: 20                 # scenarios per evaluation; fresh ones every generati
 budget: 40                 # steps per episode before 'timeout'
 initial_states: 12
 max_states: 40
+mutation: pipeline         # operators by name (fsa_evolve.operators.MUTATIONS, CROSSOVERS)
+crossover: subgraph
 p_crossover: 0.2
 p_add_node: 0.2
 p_delete_node: 0.1

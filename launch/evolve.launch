@@ -1,8 +1,8 @@
 <?xml version="1.0"?>
 <!-- Offline evolution as a ROS node; the node ends when the run ends and takes the launch with it.
-     roslaunch fsa_evolve evolve.launch out:=/absolute/run/dir task:=grasp seed:=1 args:="(more evolve flags)" -->
+     roslaunch fsa_evolve evolve.launch out:=/absolute/run/dir task:=reach seed:=1 args:="(more evolve flags)" -->
 <launch>
-  <arg name="task" default="grasp"/>
+  <arg name="task" default="reach"/>
   <arg name="seed" default="1"/>
   <arg name="out"/>
   <arg name="args" default=""/>

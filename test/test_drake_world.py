@@ -14,6 +14,7 @@ from conftest import ROOT, assert_one_line_error, cli  # noqa: E402
 from fsa_evolve.drake.physics import BaseMotion  # noqa: E402
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.world import DrakeWorld  # noqa: E402
+from fsa_evolve.reachability import load_map  # noqa: E402
 from fsa_evolve.tasks import manipulation as m  # noqa: E402
 
 REACH_FSA = ROOT / "config" / "fsa" / "reach.yaml"
@@ -26,7 +27,7 @@ def drake_world(*things: m.Thing, robot=(0.0, 0.0)) -> DrakeWorld:
 
 
 def act(skill: str, params, world, bb) -> str:
-    return m._RUN[skill](m.SPECS[skill].values(params), world, bb, np.random.default_rng(0))
+    return m.RUN[skill](m.SPECS[skill].values(params), world, bb, np.random.default_rng(0))
 
 
 def test_the_symbolic_base_clearance_is_the_models() -> None:
@@ -85,7 +86,7 @@ def test_a_place_the_arm_cannot_carry_out_fails_on_both_backends_and_one_it_can_
     for kind, size in (("box", (0.05, 0.05, 0.08)), ("bottle", (0.06, 0.06, 0.18))):
         top = m.box("top", 0.7, -0.575, size, kind=kind, mass=0.2)
         bag = m.box("bag", 0.55, -0.3, (0.14, 0.14, 0.10), kind="bag", mass=0.4)
-        symbolic = m.SymbolicWorld(m.Scenario((0.0, 0.0), (top, bag)), SURE, m.load_map())
+        symbolic = m.SymbolicWorld(m.Scenario((0.0, 0.0), (top, bag)), SURE, load_map())
         drake = drake_world(top, bag)
         for w in (symbolic, drake):
             w.held = "top"

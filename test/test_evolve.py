@@ -239,7 +239,7 @@ def test_a_bad_config_file_is_one_line(tmp_path, text, fragments) -> None:
 
 def test_the_shipped_config_file_loads(tmp_path) -> None:
     root = Path(__file__).resolve().parents[1]
-    done = cli("evolve", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
+    done = cli("evolve", "--task", "grasp", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
                "--population", "10", "--out", str(tmp_path / "r"), check=True)
     assert "evolved an FSA" in done.stdout
 

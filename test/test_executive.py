@@ -220,6 +220,32 @@ def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -
     assert any(step.startswith("fsa_reach_") for step in seen["trace"])
 
 
+def test_an_fsa_running_stack_yaml_which_runs_reach_yaml_takes_the_offline_runtime_steps(tmp_path: Path) -> None:
+    """Three levels of FSAs: on the executive against symbolic skill servers, every step at every
+    depth (published on ~transitions) is the step the offline runtime takes on the same world."""
+    from fsa_evolve.streams import make_rng
+    from fsa_evolve.ros.skills import SERVE_STREAM
+    from fsa_evolve.runtime import TraceRecorder, compile_fsa, read_plan
+    from fsa_evolve.tasks import get_task
+
+    top = tmp_path / "top.yaml"
+    top.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: stack\nstart: run\noutcomes: [succeeded, failed]\n"
+                   "states:\n  run:\n    skill: fsa:stack.yaml\n    params: []\n"
+                   "    transitions: {succeeded: succeeded, failed: failed, timeout: failed}\n")
+    task = get_task("stack")
+    recorder = TraceRecorder()
+    world = task.make_world(make_rng(4, SERVE_STREAM, 0))
+    offline = compile_fsa(read_plan(top, task.all_skills.specs), task.all_skills).run(
+        world, rng=make_rng(4, SERVE_STREAM, 1), budget=50, observer=recorder)
+    expected = [[s.where, s.outcome, s.target] for s in recorder.steps]
+    assert {where.count("/") for where, _, _ in expected} == {0, 1, 2}
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack", "_seed:=4"), \
+            node(env, "executive.py"):
+        seen = check(env, "run", str(top))
+    assert seen["all_steps"] == expected, seen
+    assert seen["outcome"] == offline.outcome and seen["trace"] == [f"run:{expected[-1][1]}"]
+
+
 def test_the_shipped_stack_approach_fsa_stacks_on_the_executive(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", "_seed:=4"), \
             node(env, "executive.py"):

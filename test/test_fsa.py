@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from fsa_evolve.errors import SkillError
-from fsa_evolve.fsa import FsaError, SkillFsa, State, run_fsa, validate_fsa
+from fsa_evolve.fsa import FsaError, SkillFsa, State, validate_fsa
+from fsa_evolve.runtime import run_fsa
 from fsa_evolve.skills import ParamSpec, Skill, SkillLibrary, SkillSpec
 
 

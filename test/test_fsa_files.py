@@ -175,3 +175,4 @@ def test_pathological_fsa_files_are_bounded(tmp_path: Path) -> None:
 
     report = json.loads(done.stdout)
     assert report["outcomes"] == {"timeout": 3} and report["mean_steps"] == 25
+

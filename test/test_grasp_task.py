@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from conftest import cli
-from fsa_evolve.evaluation import make_rng
-from fsa_evolve.fsa import CompiledFsa, SkillFsa, State
+from fsa_evolve.streams import make_rng
+from fsa_evolve.fsa import SkillFsa, State
+from fsa_evolve.runtime import compile_fsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.tasks import get_task
 
@@ -19,7 +20,7 @@ TASK = get_task("grasp")
 
 
 def success_rate(fsa: SkillFsa, trials: int = 400, budget: int = 30) -> float:
-    compiled = CompiledFsa(fsa, TASK.library)
+    compiled = compile_fsa(fsa, TASK.library)
     wins = 0
     for k in range(trials):
         rng = make_rng(99, k)
@@ -50,7 +51,7 @@ def test_a_false_claim_of_success_scores_worse_than_an_honest_failure() -> None:
 @pytest.mark.slow
 def test_evolution_from_the_defaults_solves_the_task_on_fresh_scenarios(tmp_path: Path) -> None:
     out = tmp_path / "run"
-    done = cli("evolve", "--out", str(out), "--workers", "2", check=True)
+    done = cli("evolve", "--task", "grasp", "--out", str(out), "--workers", "2", check=True)
     assert "evolved an FSA for task 'grasp'" in done.stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["stop_reason"] == "target"

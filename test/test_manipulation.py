@@ -21,7 +21,7 @@ def world(things, robot=(0.0, 0.0), config=SURE) -> m.SymbolicWorld:
 
 def run(skill: str, params, w, bb, seed: int = 0) -> str:
     spec = m.SPECS[skill]
-    return m._RUN[skill](spec.values(params), w, bb, np.random.default_rng(seed))
+    return m.RUN[skill](spec.values(params), w, bb, np.random.default_rng(seed))
 
 
 @settings(max_examples=25, deadline=None)

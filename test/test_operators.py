@@ -48,7 +48,7 @@ def test_mutation_returns_a_valid_genome_and_leaves_its_input_alone(name, seed, 
     child = MUTATIONS[name](genome, rng=np.random.default_rng(op_seed), config=CONFIG, specs=SPECS)
     assert to_data(genome) == before
     if child is genome:  # only the lazy pipeline may hand back an unchanged parent
-        assert name == "mutate"
+        assert name == "pipeline"
     else:
         assert child.graph is not genome.graph
     assert_valid(child)
@@ -90,8 +90,8 @@ def test_state_names_are_stable_and_readable() -> None:
 
 def test_mutation_is_deterministic_for_a_seed() -> None:
     genome = make(3, 10)
-    one = MUTATIONS["mutate"](genome, rng=np.random.default_rng(5), config=CONFIG, specs=SPECS)
-    two = MUTATIONS["mutate"](genome, rng=np.random.default_rng(5), config=CONFIG, specs=SPECS)
+    one = MUTATIONS["pipeline"](genome, rng=np.random.default_rng(5), config=CONFIG, specs=SPECS)
+    two = MUTATIONS["pipeline"](genome, rng=np.random.default_rng(5), config=CONFIG, specs=SPECS)
     assert to_data(one) == to_data(two)
 
 
@@ -109,7 +109,7 @@ def test_add_node_respects_the_size_cap() -> None:
     genome = make(1, 3)
     rng = np.random.default_rng(0)
     for _ in range(20):
-        genome = MUTATIONS["mutate_add_node"](genome, rng=rng, config=config, specs=SPECS)
+        genome = MUTATIONS["add_node"](genome, rng=rng, config=config, specs=SPECS)
         assert len(genome) <= 3
 
 
@@ -118,7 +118,7 @@ def test_params_mutation_stays_in_the_unit_interval() -> None:
     genome = make(2, 12)
     rng = np.random.default_rng(1)
     for _ in range(50):
-        genome = MUTATIONS["mutate_params"](genome, rng=rng, config=config, specs=SPECS)
+        genome = MUTATIONS["params"](genome, rng=rng, config=config, specs=SPECS)
         for node in genome.states():
             assert all(0.0 <= p <= 1.0 for p in genome.params(node))
 
@@ -165,3 +165,31 @@ def test_crossover_depends_on_the_genomes_not_on_graph_insertion_order(seed_a, s
     mixed = crossover_subgraph(scrambled(a), scrambled(b), rng=np.random.default_rng(op_seed),
                                config=CONFIG, specs=SPECS)
     assert [to_data(c) for c in plain] == [to_data(c) for c in mixed]
+
+
+def test_the_engine_breeds_with_the_operators_the_config_names(monkeypatch) -> None:
+    from fsa_evolve.config import make_config
+    from fsa_evolve.engine import Engine
+    from fsa_evolve.executors import SerialExecutor
+    from fsa_evolve.tasks import get_task
+
+    calls = []
+
+    def counting(genome, *, rng, config, specs):
+        calls.append(len(genome))
+        return genome
+
+    monkeypatch.setitem(MUTATIONS, "counting", counting)
+    config = make_config({"mutation": "counting", "p_crossover": 0.0, "population": 6, "generations": 2,
+                          "trials": 1, "target_fitness": None}, source="test")
+    Engine(get_task("reach"), config, seed=1, executor=SerialExecutor()).run()
+    assert len(calls) == config.population - config.elitism  # every bred child of generation 1, once
+
+
+def test_an_operator_name_not_in_its_registry_is_refused_with_the_choices() -> None:
+    from fsa_evolve.config import make_config
+    from fsa_evolve.errors import InputError
+
+    with pytest.raises(InputError) as caught:
+        make_config({"crossover": "uniform"}, source="my.yaml")
+    assert str(caught.value) == "my.yaml: crossover: 'uniform' is not one of subgraph"

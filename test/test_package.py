@@ -74,7 +74,7 @@ def test_rosrun_evolve_runs_the_evolve_command(tmp_path) -> None:
     done = subprocess.run(["rosrun", "fsa_evolve", "evolve.py", "--generations", "3", "--population", "10",
                            "--trials", "2", "--out", str(out)], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert "evolved an FSA for task 'grasp'" in done.stdout
+    assert "evolved an FSA for task 'reach'" in done.stdout
     assert (out / "best.yaml").exists()
 
 
@@ -90,7 +90,7 @@ def test_roslaunch_evolve_runs_a_node_against_a_real_master(tmp_path) -> None:
             log, _ = proc.communicate(timeout=120)
         finally:
             stop_group(proc)
-    assert "evolved an FSA for task 'grasp'" in log, log
+    assert "evolved an FSA for task 'reach'" in log, log
     assert (out / "best.yaml").exists() and (out / "checkpoint.json").exists()
 
 

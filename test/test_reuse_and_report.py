@@ -11,10 +11,9 @@ import pytest
 
 from conftest import ROOT, assert_one_line_error, cli
 from fsa_evolve.errors import InputError
-from fsa_evolve.evaluation import make_rng
-from fsa_evolve.fsa import CompiledFsa
+from fsa_evolve.streams import make_rng
 from fsa_evolve.fsa_io import load_fsa
-from fsa_evolve.hierarchy import fsa_skill
+from fsa_evolve.runtime import compile_fsa, fsa_skill
 from fsa_evolve.skills import Skill
 from fsa_evolve.tasks import get_task
 from fsa_evolve.tasks import manipulation as m
@@ -26,7 +25,7 @@ def test_an_evolved_fsa_runs_as_one_skill_with_its_own_outcomes() -> None:
     reach = get_task("reach")
     skill = fsa_skill("fsa:reach.yaml", reach.library)
     assert skill.spec.outcomes == ("succeeded", "failed", "timeout")
-    direct = CompiledFsa(load_fsa(REACH_FSA, reach.library.specs), reach.library)
+    direct = compile_fsa(load_fsa(REACH_FSA, reach.library.specs), reach.library)
     for k in range(20):
         a, b = reach.make_world(make_rng(4, k)), reach.make_world(make_rng(4, k))
         outcome = skill.run((), a, {}, make_rng(5, k))
@@ -48,7 +47,7 @@ def test_with_approach_a_hand_made_fsa_stacks_almost_always() -> None:
     """The ceiling of stack_approach's skills: the 8-state FSA of bench/stack_by_hand.yaml.
     It fails only on long runs of bad luck (all timeouts); any FSA is held to its score."""
     task = get_task("stack_approach")
-    compiled = CompiledFsa(load_fsa(ROOT / "bench" / "stack_by_hand.yaml", task.library.specs), task.library)
+    compiled = compile_fsa(load_fsa(ROOT / "bench" / "stack_by_hand.yaml", task.library.specs), task.library)
     outcomes = []
     for k in range(200):
         world = task.make_world(make_rng(12, k))
@@ -56,15 +55,6 @@ def test_with_approach_a_hand_made_fsa_stacks_almost_always() -> None:
         outcomes.append((task.score(world, episode)[1], episode.outcome))
     assert sum(ok for ok, _ in outcomes) >= 196
     assert {outcome for ok, outcome in outcomes if not ok} <= {"timeout"}
-
-
-def test_an_fsa_skill_may_not_call_fsa_skills(tmp_path: Path) -> None:
-    nested = tmp_path / "nested.yaml"
-    nested.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: stack\nstart: r\n"
-                      "outcomes: [succeeded, failed]\nstates:\n  r:\n    skill: fsa:reach.yaml\n    params: []\n"
-                      "    transitions: {succeeded: succeeded, failed: failed, timeout: failed}\n")
-    with pytest.raises(InputError, match="may not itself call FSA skills"):
-        fsa_skill(f"fsa:{nested}", get_task("stack").library)
 
 
 def test_a_better_push_replaces_the_old_one_without_touching_the_fsa_file() -> None:
@@ -85,7 +75,7 @@ def test_a_better_push_replaces_the_old_one_without_touching_the_fsa_file() -> N
     better = reach.library.replace(Skill(m.SPECS["push"], careful_push, backend="symbolic-v2"))
     rates = []
     for library in (reach.library, better):
-        compiled = CompiledFsa(fsa, library)
+        compiled = compile_fsa(fsa, library)
         wins = 0
         for k in range(200):
             world = reach.make_world(make_rng(9, k))
@@ -154,7 +144,7 @@ def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks() -> None:
     stack = get_task("stack")
     fsa = load_fsa(ROOT / "config" / "fsa" / "stack.yaml", stack.library.specs)
     assert "fsa:reach.yaml" in fsa.skills_used
-    compiled = CompiledFsa(fsa, stack.library)
+    compiled = compile_fsa(fsa, stack.library)
     wins = 0
     for k in range(100):
         world = stack.make_world(make_rng(11, k))
@@ -166,7 +156,7 @@ def test_a_perfect_or_null_score_has_its_interval_end_at_the_rate_and_plots(tmp_
     """50 of 50 in Drake once crashed the report's bar chart after 15 minutes of validation:
     the Wilson bound came out 0.9999999999999999, so the error bar was negative."""
     from fsa_evolve.evaluation import wilson_interval
-    from fsa_evolve.report import plot_backends
+    from fsa_evolve.analysis import plot_backends
 
     for n in (1, 7, 50, 200, 395):
         assert wilson_interval(n, n)[1] == 1.0 and wilson_interval(0, n)[0] == 0.0

@@ -11,11 +11,12 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from fsa_evolve.atomic import write_atomic
+from fsa_evolve.config import EvolutionConfig
 from fsa_evolve.errors import InputError
 from fsa_evolve.genome import check_genome, from_data
 from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
@@ -23,6 +24,15 @@ from fsa_evolve.skills import SkillSpec
 
 FORMAT = "fsa_evolve.checkpoint"
 VERSION = 1
+
+
+class Score(NamedTuple):
+    """How one individual of a generation did; stored in a checkpoint as a list of four numbers."""
+
+    fitness: float  # mean trial fitness, without the size penalty
+    successes: int  # trials that succeeded
+    steps: int  # steps over all its trials
+    states: int  # the genome's states (the size penalty's measure)
 
 
 @dataclass
@@ -39,7 +49,7 @@ class RunState:
 
     generation: int  # the last generation evaluated; -1 before the first
     population: list[dict[str, Any]]  # genome data
-    scores: list[list[float]]  # per individual: mean trial fitness, successes, steps, states
+    scores: list[Score]  # per individual, in population order
     rng_state: dict[str, Any]  # of the parent-selection Generator
     best: Best | None = None
     stall: int = 0
@@ -95,8 +105,13 @@ def load_checkpoint(
     payload = document.get("payload")
     if not isinstance(payload, dict) or document.get("sha256") != _digest(payload):
         raise InputError(source, "corrupt checkpoint: its checksum does not match its content")
-    if payload.get("run") != run:
-        theirs = payload.get("run")
+    theirs = payload.get("run")
+    if isinstance(theirs, dict) and isinstance(theirs.get("config"), dict) and isinstance(run.get("config"), dict):
+        # A setting added after the checkpoint was written: the run used its default.
+        defaults = EvolutionConfig().to_dict()
+        theirs = {**theirs, "config": {**{k: v for k, v in defaults.items() if k in run["config"]},
+                                       **theirs["config"]}}
+    if theirs != run:
         if not isinstance(theirs, dict):
             raise InputError(source, "malformed checkpoint: 'run' is not a mapping of the run's identity")
         diff = sorted(k for k in set(theirs) | set(run) if theirs.get(k) != run.get(k))
@@ -113,7 +128,7 @@ def load_checkpoint(
             int(best_data["successes"]), int(best_data["generation"]))
         state = RunState(
             generation=int(payload["generation"]), population=list(payload["population"]),
-            scores=[list(s) for s in payload["scores"]], rng_state=payload["rng_state"], best=best,
+            scores=list(payload["scores"]), rng_state=payload["rng_state"], best=best,
             stall=int(payload["stall"]), history=list(payload["history"]),
             finished=bool(payload["finished"]), stop_reason=payload["stop_reason"],
         )
@@ -127,9 +142,11 @@ def load_checkpoint(
     if len(state.scores) != len(state.population):
         raise InputError(source, "malformed checkpoint: scores and population differ in length")
     for i, row in enumerate(state.scores):
-        if len(row) != 4 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row):
-            raise InputError(source, f"malformed checkpoint: scores[{i}] is not 4 numbers "
-                             "(fitness, successes, steps, states)")
+        if not isinstance(row, list) or len(row) != len(Score._fields) \
+                or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row):
+            raise InputError(source, f"malformed checkpoint: scores[{i}] is not {len(Score._fields)} numbers "
+                             f"({', '.join(Score._fields)})")
+    state.scores = [Score(*row) for row in state.scores]
     try:
         np.random.PCG64().state = state.rng_state
     except (TypeError, ValueError, KeyError) as exc:

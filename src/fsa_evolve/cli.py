@@ -25,7 +25,8 @@ from fsa_evolve.engine import Engine, RunResult
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.evaluation import TrialBatch, spans, summarise
 from fsa_evolve.executors import collect, make_executor, parse_workers
-from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
+from fsa_evolve.fsa_io import read_fsa_document
+from fsa_evolve.runtime import Plan, load_plan
 from fsa_evolve.swarm import cli as swarm_cli
 from fsa_evolve.tasks import Task, get_task, task_names
 
@@ -74,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("evolve", help="evolve an FSA for a task")
-    p.add_argument("--task", default="grasp", help="task name (see 'fsa-evolve tasks'); default grasp")
+    p.add_argument("--task", default="reach", help="task name (see 'fsa-evolve tasks'); default reach")
     p.add_argument("--seed", type=_seed, default=1, help="the one seed that decides the run; default 1")
     p.add_argument("--generations", type=_positive, help="generation cap")
     p.add_argument("--population", type=_positive, help="individuals per generation")
@@ -108,7 +109,6 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("validate", help="run an FSA with Drake-backed skills beside the symbolic simulator")
     p.add_argument("fsa", help="FSA parameter file (YAML)")
     p.add_argument("--task", help="task; default the file's own")
-    p.add_argument("--backend", choices=("drake",), default="drake", help="physics to validate in; default drake")
     p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
@@ -164,8 +164,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
                 "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
-                "report": cmd_report, "swarm": swarm_cli.cmd_swarm, "swarm-offline": swarm_cli.cmd_swarm_offline,
-                "phenome": swarm_cli.cmd_phenome}[args.command](args)
+                "report": cmd_report, **swarm_cli.COMMANDS}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -288,13 +287,15 @@ def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, res
 # --- evaluate, show, tasks --------------------------------------------------------------------
 
 
-def _load(path: str, task_name: str | None):
+def _load(path: str, task_name: str | None) -> tuple[Task, Plan]:
+    """The file's task and plan: its FSA checked against every skill of the task's world, with
+    the files its ``fsa:`` states run."""
     document = read_fsa_document(path)
     name = task_name or document.get("task")
     if not isinstance(name, str):
         raise InputError(path, "the file names no task; pass --task", "task")
     task = get_task(name, source="--task" if task_name else f"{path}: task")
-    return task, parse_fsa(document, task.library.specs, source=path)
+    return task, load_plan(document, task.all_skills.specs, source=path, base=Path(path).resolve().parent)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -318,8 +319,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
-    task, fsa = _load(args.fsa, args.task)
-    specs = task.library.specs
+    task, plan = _load(args.fsa, args.task)
+    fsa, specs = plan.fsa, plan.specs
     if args.dot:
         print(to_dot(fsa, specs), end="")
         return 0
@@ -409,7 +410,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         report = validate(task.name, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
                           record=args.record, record_trials=args.record_trials, progress=progress,
                           odds=args.odds)
-    report = {"fsa": args.fsa, "backend": args.backend, **report}
+    report = {"fsa": args.fsa, "backend": "drake", **report}
     if args.record:
         write_atomic(Path(args.record) / "validation.json", json.dumps(report, indent=1) + "\n")
     if args.json:
@@ -438,11 +439,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from fsa_evolve.report import make_report
+    from fsa_evolve.analysis import make_report
 
+    validate = None
+    if args.drake:
+        from fsa_evolve.drake.validate import validate
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         report = make_report(args.runs, args.out, trials=args.trials, seed=args.seed, executor=executor,
-                             drake_trials=args.drake,
+                             drake_trials=args.drake, validate=validate,
                              progress=lambda run: print(f"  tested {run}", file=sys.stderr))
     for name, task in report["tasks"].items():
         rates = [row["symbolic"]["success_rate"] for row in task["runs"]]

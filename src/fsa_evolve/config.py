@@ -1,13 +1,15 @@
 """The evolution config: one frozen dataclass, loaded from YAML with every key checked.
 
 Precedence: these defaults < the task's defaults < a ``--config`` file < command-line flags.
+Each field's check (its kind and bounds) sits beside it; the GA's operators are chosen by name
+from the registries in ``fsa_evolve.operators``, so a new one needs no change to the engine.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -15,61 +17,69 @@ from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import read_yaml
 
 
+def _setting(default: Any, kind: str, *, minimum: int | None = None, choices: str = "") -> Any:
+    """A field with its check beside it: ``kind`` is int, prob (a probability), nonneg (a
+    number >= 0), number or choice (a name in the registry ``choices`` of fsa_evolve.operators);
+    an int may be None when its default is."""
+    return field(default=default, metadata={"kind": kind, "minimum": minimum, "choices": choices})
+
+
 @dataclass(frozen=True)
 class EvolutionConfig:
-    population: int = 100
-    generations: int = 200
-    elitism: int = 2
-    selection: str = "tournament"  # or "roulette"
-    tournament_size: int = 3
-    trials: int = 10  # episodes per evaluation, each on a fresh scenario
-    budget: int = 30  # steps per episode before the machine ends with 'timeout'
-    initial_states: int = 12  # random states per initial genome, before pruning
-    max_states: int = 40
-    p_crossover: float = 0.2
-    p_add_node: float = 0.2
-    p_delete_node: float = 0.1
-    p_mutate_node: float = 0.1
-    p_big_change: float = 0.25
-    p_new_start: float = 0.05
-    sigma: float = 0.05
-    size_penalty: float = 0.002  # added to fitness per state: prefer small FSAs among equals
-    target_fitness: float | None = None  # stop when the generation's best reaches it
-    stall_generations: int | None = None  # stop after this many generations without improvement
+    population: int = _setting(100, "int", minimum=2)
+    generations: int = _setting(200, "int", minimum=1)
+    elitism: int = _setting(2, "int", minimum=0)
+    selection: str = _setting("tournament", "choice", choices="SELECTIONS")  # or "roulette"
+    tournament_size: int = _setting(3, "int", minimum=1)
+    trials: int = _setting(10, "int", minimum=1)  # episodes per evaluation, each on a fresh scenario
+    budget: int = _setting(30, "int", minimum=1)  # steps per episode before the machine ends with 'timeout'
+    initial_states: int = _setting(12, "int", minimum=1)  # random states per initial genome, before pruning
+    max_states: int = _setting(40, "int", minimum=1)
+    mutation: str = _setting("pipeline", "choice", choices="MUTATIONS")  # the operator a child gets
+    crossover: str = _setting("subgraph", "choice", choices="CROSSOVERS")  # with p_crossover, before mutation
+    p_crossover: float = _setting(0.2, "prob")
+    p_add_node: float = _setting(0.2, "prob")
+    p_delete_node: float = _setting(0.1, "prob")
+    p_mutate_node: float = _setting(0.1, "prob")
+    p_big_change: float = _setting(0.25, "prob")
+    p_new_start: float = _setting(0.05, "prob")
+    sigma: float = _setting(0.05, "nonneg")
+    size_penalty: float = _setting(0.002, "nonneg")  # added to fitness per state: prefer small FSAs among equals
+    target_fitness: float | None = _setting(None, "number")  # stop when the generation's best reaches it
+    stall_generations: int | None = _setting(None, "int", minimum=1)  # stop after this many generations
+    # without improvement
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
 
 
-_INTS = {"population", "generations", "elitism", "tournament_size", "trials", "budget",
-         "initial_states", "max_states"}
-_PROBS = {"p_crossover", "p_add_node", "p_delete_node", "p_mutate_node", "p_big_change",
-          "p_new_start"}
-_OPTIONAL = {"target_fitness", "stall_generations"}
-_MINIMA = {"population": 2, "generations": 1, "elitism": 0, "tournament_size": 1, "trials": 1,
-           "budget": 1, "initial_states": 1, "max_states": 1, "stall_generations": 1}
-_SELECTIONS = ("tournament", "roulette")
+FIELDS = {f.name: f for f in fields(EvolutionConfig)}
 
 
 def _check(source: str, key: str, value: Any) -> Any:
-    if key in _OPTIONAL and value is None:
+    meta = FIELDS[key].metadata
+    kind = meta["kind"]
+    if value is None and FIELDS[key].default is None:
         return None
-    if key in _INTS or key == "stall_generations":
+    if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):
             raise InputError(source, f"{value!r} is not a whole number", key)
-        if value < _MINIMA[key]:
-            raise InputError(source, f"{value} is below the minimum {_MINIMA[key]}", key)
+        if value < meta["minimum"]:
+            raise InputError(source, f"{value} is below the minimum {meta['minimum']}", key)
         return value
-    if key == "selection":
-        if value not in _SELECTIONS:
-            raise InputError(source, f"{value!r} is not one of {', '.join(_SELECTIONS)}", key)
+    if kind == "choice":
+        from fsa_evolve import operators
+
+        registry = getattr(operators, meta["choices"])
+        if not isinstance(value, str) or value not in registry:
+            raise InputError(source, f"{value!r} is not one of {', '.join(registry)}", key)
         return value
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise InputError(source, f"{value!r} is not a finite number", key)
     value = float(value)
-    if key in _PROBS and not 0.0 <= value <= 1.0:
+    if kind == "prob" and not 0.0 <= value <= 1.0:
         raise InputError(source, f"{value} is not a probability in [0, 1]", key)
-    if key in ("sigma", "size_penalty") and value < 0:
+    if kind == "nonneg" and value < 0:
         raise InputError(source, f"{value} is negative", key)
     return value
 
@@ -78,11 +88,10 @@ def make_config(
     overrides: Mapping[str, Any], *, source: str, base: EvolutionConfig | None = None
 ) -> EvolutionConfig:
     """``base`` with ``overrides`` applied, every key and value checked."""
-    known = {f.name for f in fields(EvolutionConfig)}
     values = {}
     for key, value in overrides.items():
-        if key not in known:
-            raise InputError(source, f"unknown key '{key}'; keys: {', '.join(sorted(known))}", str(key))
+        if key not in FIELDS:
+            raise InputError(source, f"unknown key '{key}'; keys: {', '.join(sorted(FIELDS))}", str(key))
         values[key] = _check(source, key, value)
     config = dataclasses.replace(base or EvolutionConfig(), **values)
     if config.elitism >= config.population:

@@ -2,8 +2,8 @@
 
 One seed decides a run. The main process only selects parents, with one Generator that the
 checkpoint carries. Each child is a job for the executor: bred from its parents with its own
-stream ``(seed, VARIATION, generation, index)``, then evaluated on the generation's scenarios
-``(seed, EVOLVE, generation, trial)``. So breeding and evaluation both spread over workers,
+stream ``(seed, Stream.VARIATION, generation, index)``, then evaluated on the generation's scenarios
+``(seed, Stream.EVOLVE, generation, trial)``. So breeding and evaluation both spread over workers,
 and a run gives the same result, bit for bit, on 1 worker or many, and after any resume.
 """
 
@@ -14,14 +14,14 @@ from typing import Any, Protocol, Sequence
 
 import numpy as np
 
-from fsa_evolve.checkpoint import Best, RunState
+from fsa_evolve.checkpoint import Best, RunState, Score
 from fsa_evolve.config import EvolutionConfig
-from fsa_evolve.evaluation import CONFIRM_STREAM, ENGINE_STREAM, FINAL_STREAM, VARIATION_STREAM, \
-    GenerationEvaluator, TrialBatch, make_rng, spans, summarise
+from fsa_evolve.evaluation import GenerationEvaluator, TrialBatch, spans, summarise
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import from_data, genome_to_fsa, random_genome, to_data
-from fsa_evolve.operators import SELECTIONS, crossover_subgraph, mutate
+from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.operators import CROSSOVERS, MUTATIONS, SELECTIONS
 from fsa_evolve.tasks import Task, get_task
 
 CONFIRM_TRIALS = 100  # fresh scenarios on which a candidate champion is re-tested
@@ -63,17 +63,17 @@ class Job:
 
 @dataclass(frozen=True)
 class Breeder:
-    """``Job -> (child genome data, (mean fitness, successes, steps), states)``; runs in workers."""
+    """``Job -> (child genome data, its Score)``; runs in workers."""
 
     task: str
     seed: int
     config: EvolutionConfig
 
-    def __call__(self, job: Job) -> tuple[GenomeData, tuple[float, int, int], int]:
+    def __call__(self, job: Job) -> tuple[GenomeData, Score]:
         config = self.config
         task = get_task(self.task)
         specs = task.library.specs
-        rng = make_rng(self.seed, VARIATION_STREAM, job.generation, job.index)
+        rng = make_rng(self.seed, Stream.VARIATION, job.generation, job.index)
         if not job.parents:
             genome = random_genome(specs, rng=rng, n_states=config.initial_states, outcomes=task.outcomes)
             data = to_data(genome)
@@ -82,12 +82,13 @@ class Breeder:
             genome = parent
             if not job.elite:
                 if len(job.parents) == 2:
-                    genome = crossover_subgraph(parent, from_data(job.parents[1]), rng=rng, config=config,
-                                                specs=specs)[0]
-                genome = mutate(genome, rng=rng, config=config, specs=specs)
+                    genome = CROSSOVERS[config.crossover](parent, from_data(job.parents[1]), rng=rng, config=config,
+                                                          specs=specs)[0]
+                genome = MUTATIONS[config.mutation](genome, rng=rng, config=config, specs=specs)
             data = job.parents[0] if genome is parent else to_data(genome)
         evaluator = GenerationEvaluator(self.task, self.seed, config.trials, config.budget)
-        return data, evaluator((genome_to_fsa(genome), job.generation)), len(genome)
+        evaluation = evaluator((genome_to_fsa(genome), job.generation))
+        return data, Score(evaluation.fitness, evaluation.successes, evaluation.steps, len(genome))
 
 
 class Engine:
@@ -115,7 +116,7 @@ class Engine:
 
     def initial_state(self) -> RunState:
         return RunState(generation=-1, population=[], scores=[],
-                        rng_state=make_rng(self.seed, ENGINE_STREAM).bit_generator.state)
+                        rng_state=make_rng(self.seed, Stream.SELECTION).bit_generator.state)
 
     def run(self, state: RunState | None = None) -> RunResult:
         state = self.initial_state() if state is None else state
@@ -132,9 +133,9 @@ class Engine:
             reporter.on_finished(result)
         return result
 
-    def fitness(self, scores: list[list[float]]) -> np.ndarray:
+    def fitness(self, scores: Sequence[Score]) -> np.ndarray:
         """Mean trial fitness plus the size penalty: what selection minimises."""
-        return np.array([s[0] + self.config.size_penalty * s[3] for s in scores])
+        return np.array([s.fitness + self.config.size_penalty * s.states for s in scores])
 
     def _jobs(self, state: RunState, rng: np.random.Generator) -> list[Job]:
         config = self.config
@@ -163,14 +164,14 @@ class Engine:
         jobs = self._jobs(state, rng)
         g = jobs[0].generation
         results = self.executor.map(self.breeder, jobs)
-        population = [r[0] for r in results]
-        scores = [[r[1][0], r[1][1], r[1][2], r[2]] for r in results]
+        population = [data for data, _ in results]
+        scores = [score for _, score in results]
         fitness = self.fitness(scores)
-        sizes = np.array([s[3] for s in scores], dtype=float)
+        sizes = np.array([s.states for s in scores], dtype=float)
         b = int(np.argmin(fitness))
         best, stall = state.best, state.stall
         if best is None or fitness[b] < best.fitness:
-            best, stall = Best(population[b], float(fitness[b]), int(scores[b][1]), g), 0
+            best, stall = Best(population[b], float(fitness[b]), int(scores[b].successes), g), 0
         else:
             stall += 1
         done = len(state.history) + 1
@@ -183,9 +184,9 @@ class Engine:
             "std": float(fitness.std()),
             "median": float(np.median(fitness)),
             "worst": float(fitness.max()),
-            "best_success_rate": scores[b][1] / config.trials,
-            "mean_success_rate": float(np.mean([s[1] for s in scores])) / config.trials,
-            "mean_episode_steps": sum(s[2] for s in scores) / (config.population * config.trials),
+            "best_success_rate": scores[b].successes / config.trials,
+            "mean_success_rate": float(np.mean([s.successes for s in scores])) / config.trials,
+            "mean_episode_steps": sum(s.steps for s in scores) / (config.population * config.trials),
             "best_size": int(sizes[b]),
             "mean_size": float(sizes.mean()),
             "best_so_far": best.fitness,
@@ -195,7 +196,7 @@ class Engine:
         if config.target_fitness is not None and fitness[b] <= config.target_fitness:
             # A few noisy trials can flatter a genome: it must hold the target on fresh scenarios.
             summary = self.confirm(genome_to_fsa(from_data(population[b])), CONFIRM_TRIALS,
-                                   (CONFIRM_STREAM, g))
+                                   (Stream.CONFIRM, g))
             confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
             stats["confirmed"] = float(confirmed)
             if confirmed <= config.target_fitness:
@@ -233,7 +234,7 @@ class Engine:
         for data in finalists:
             genome = from_data(data)
             fsa = genome_to_fsa(genome)
-            summary = self.confirm(fsa, CONFIRM_TRIALS, (FINAL_STREAM,))
+            summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.FINAL,))
             scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
                            fsa, summary))
         _, _, champion, summary = min(scored, key=lambda s: (s[0], s[1]))

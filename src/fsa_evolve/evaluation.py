@@ -1,6 +1,7 @@
 """Fitness evaluation: trials of an FSA on seeded scenarios, as picklable callables for executors.
 
-Every random number of a trial comes from ``SeedSequence(seed, spawn_key=(stream, ...))``,
+Every random number of a trial comes from ``SeedSequence(seed, spawn_key=(stream, ...))``
+(``fsa_evolve.streams``),
 fixed before dispatch, so results do not depend on which worker ran what. Within one
 generation, trial ``k`` is the same scenario for every individual (common random
 numbers); the next generation draws fresh scenarios, so an elite is re-tested each time.
@@ -11,25 +12,14 @@ from __future__ import annotations
 import math
 from collections import Counter
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
-from fsa_evolve.fsa import CompiledFsa, SkillFsa
+from fsa_evolve.fsa import SkillFsa
+from fsa_evolve.runtime import Machine, Plan, compile_fsa
+from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.tasks import get_task
-
-ENGINE_STREAM = 0  # parent selection in the main process
-VARIATION_STREAM = 5  # breeding one child: (stream, generation, index)
-EVOLVE_STREAM = 1  # scenarios of the GA's evaluations: (stream, generation, trial)
-EVALUATE_STREAM = 2  # scenarios of 'fsa-evolve evaluate': (stream, trial), disjoint from evolution's
-CONFIRM_STREAM = 3  # re-test of a generation's best that reached the target: (stream, generation, trial)
-FINAL_STREAM = 4  # the end-of-run re-test of the finalists: (stream, trial)
-VALIDATE_STREAM = 6  # 'fsa-evolve validate': (stream, trial, 0 scenario | 1 skills | 2 Drake IK)
-
-
-def make_rng(seed: int, *key: int) -> np.random.Generator:
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=key)))
-
 
 @dataclass(frozen=True)
 class Trial:
@@ -39,7 +29,7 @@ class Trial:
     steps: int
 
 
-def run_trial(task_name: str, compiled: CompiledFsa, rng: np.random.Generator, budget: int) -> Trial:
+def run_trial(task_name: str, compiled: Machine, rng: np.random.Generator, budget: int) -> Trial:
     task = get_task(task_name)
     world = task.make_world(rng)
     episode = compiled.run(world, rng=rng, budget=budget, record=False)
@@ -47,42 +37,51 @@ def run_trial(task_name: str, compiled: CompiledFsa, rng: np.random.Generator, b
     return Trial(fitness, success, episode.outcome, episode.steps)
 
 
+class Evaluation(NamedTuple):
+    """One FSA on one generation's scenarios."""
+
+    fitness: float  # mean trial fitness
+    successes: int
+    steps: int  # over all trials
+
+
 @dataclass(frozen=True)
 class GenerationEvaluator:
-    """``(fsa, generation) -> (mean fitness, successes, steps)`` over ``trials`` scenarios."""
+    """``(fsa, generation) -> Evaluation`` over ``trials`` scenarios."""
 
     task: str
     seed: int
     trials: int
     budget: int
 
-    def __call__(self, item: tuple[SkillFsa, int]) -> tuple[float, int, int]:
+    def __call__(self, item: tuple[SkillFsa, int]) -> Evaluation:
         fsa, generation = item
-        compiled = CompiledFsa(fsa, get_task(self.task).library)
+        compiled = compile_fsa(fsa, get_task(self.task).library)
         total = 0.0
         successes = steps = 0
         for k in range(self.trials):
-            trial = run_trial(self.task, compiled, make_rng(self.seed, EVOLVE_STREAM, generation, k),
+            trial = run_trial(self.task, compiled, make_rng(self.seed, Stream.EVOLVE, generation, k),
                               self.budget)
             total += trial.fitness
             successes += trial.success
             steps += trial.steps
-        return total / self.trials, successes, steps
+        return Evaluation(total / self.trials, successes, steps)
 
 
 @dataclass(frozen=True)
 class TrialBatch:
-    """Trials ``first .. first + count - 1`` of one FSA on the seed stream ``key``."""
+    """Trials ``first .. first + count - 1`` of one FSA (or plan: a file's FSA with the files its
+    ``fsa:`` states run) on the seed stream ``key``."""
 
     task: str
-    fsa: SkillFsa
+    fsa: SkillFsa | Plan
     seed: int
     budget: int
-    key: tuple[int, ...] = (EVALUATE_STREAM,)
+    key: tuple[int, ...] = (Stream.EVALUATE,)
 
     def __call__(self, span: tuple[int, int]) -> list[Trial]:
         first, count = span
-        compiled = CompiledFsa(self.fsa, get_task(self.task).library)
+        compiled = compile_fsa(self.fsa, get_task(self.task).all_skills)
         return [run_trial(self.task, compiled, make_rng(self.seed, *self.key, k), self.budget)
                 for k in range(first, first + count)]
 

@@ -1,7 +1,8 @@
-"""The skill FSA (A, O, delta, s) with per-state parameters, and its interpreter.
+"""The skill FSA (A, O, delta, s) with per-state parameters, and its well-formedness rules.
 
 A transition leads to a state or to one of the machine's own outcomes; running out
 of the step budget ends the machine with ``timeout``. Skills share a blackboard.
+``fsa_evolve.runtime`` interprets it.
 """
 
 from __future__ import annotations
@@ -9,10 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
-import numpy as np
-
-from fsa_evolve.errors import SkillError
-from fsa_evolve.skills import Blackboard, Outcome, SkillLibrary, SkillSpec
+from fsa_evolve.skills import Blackboard, Outcome, SkillSpec
 
 TIMEOUT: Outcome = "timeout"
 DEFAULT_OUTCOMES: tuple[Outcome, ...] = ("succeeded", "failed")
@@ -141,77 +139,11 @@ def reachable_states(fsa: SkillFsa) -> set[str]:
 
 @dataclass(frozen=True)
 class Episode:
-    """What one run of an FSA did: its final outcome, steps, trace and blackboard."""
+    """What one run of an FSA did: its final outcome, its steps, its own trace (the states it
+    went through and their outcomes; the inner steps of an ``fsa:`` state are not in it) and
+    the blackboard. ``fsa_evolve.runtime`` runs FSAs."""
 
     outcome: Outcome
     steps: int
     trace: tuple[tuple[str, Outcome], ...]
     blackboard: Blackboard
-
-
-class CompiledFsa:
-    """An FSA bound to skill implementations, with parameters already mapped: the hot loop."""
-
-    __slots__ = ("fsa", "_states", "_start")
-
-    def __init__(self, fsa: SkillFsa, library: SkillLibrary) -> None:
-        index = {state.name: i for i, state in enumerate(fsa.states)}
-        table = []
-        for state in fsa.states:
-            skill = library[state.skill]
-            transitions = {
-                outcome: (index[target] if target in index else target)
-                for outcome, target in state.transitions
-            }
-            table.append((state.name, skill.run, skill.spec.values(state.params), transitions))
-        self.fsa = fsa
-        self._states = table
-        self._start = index[fsa.start]
-
-    def run(
-        self,
-        world: Any,
-        *,
-        rng: np.random.Generator,
-        budget: int,
-        blackboard: Blackboard | None = None,
-        record: bool = True,
-    ) -> Episode:
-        board: Blackboard = {} if blackboard is None else blackboard
-        trace: list[tuple[str, Outcome]] = []
-        states = self._states
-        i = self._start
-        steps = 0
-        while steps < budget:
-            name, run, values, transitions = states[i]
-            outcome = run(values, world, board, rng)
-            steps += 1
-            if record:
-                trace.append((name, outcome))
-            try:
-                target = transitions[outcome]
-            except KeyError:
-                raise SkillError(
-                    f"skill of state '{name}' returned '{outcome}', which it does not declare "
-                    f"(declared: {', '.join(transitions)})"
-                ) from None
-            if target.__class__ is str:
-                return Episode(target, steps, tuple(trace), board)
-            i = target
-        return Episode(TIMEOUT, steps, tuple(trace), board)
-
-
-def run_fsa(
-    fsa: SkillFsa,
-    library: SkillLibrary,
-    world: Any,
-    *,
-    rng: np.random.Generator,
-    budget: int,
-    blackboard: Blackboard | None = None,
-    record: bool = True,
-) -> Episode:
-    """Run ``fsa`` once against ``world`` with the skills of ``library``."""
-    return CompiledFsa(fsa, library).run(
-        world, rng=rng, budget=budget, blackboard=blackboard, record=record
-    )

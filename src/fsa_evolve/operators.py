@@ -259,18 +259,20 @@ def crossover_subgraph(
     return _implant(a, region_a, b, region_b, rng), _implant(b, region_b, a, region_a, rng)
 
 
+# The registries the config's ``mutation`` and ``crossover`` name (the defaults first): add an
+# operator of the same contract here to make it a choice.
 MUTATIONS: dict[str, Callable[..., Genome]] = {
-    "mutate_add_node": mutate_add_node,
-    "mutate_delete_node": mutate_delete_node,
-    "mutate_redirect_edge": mutate_redirect_edge,
-    "mutate_params": mutate_params,
-    "mutate_recreate_node": mutate_recreate_node,
-    "mutate_start": mutate_start,
-    "mutate": mutate,
+    "pipeline": mutate,
+    "add_node": mutate_add_node,
+    "delete_node": mutate_delete_node,
+    "redirect_edge": mutate_redirect_edge,
+    "params": mutate_params,
+    "recreate_node": mutate_recreate_node,
+    "start": mutate_start,
 }
 
 CROSSOVERS: dict[str, Callable[..., tuple[Genome, Genome]]] = {
-    "crossover_subgraph": crossover_subgraph,
+    "subgraph": crossover_subgraph,
 }
 
 

@@ -1,33 +1,13 @@
-"""Figures as PNG files (matplotlib without a screen)."""
+"""The GA's and Drake's figures: fitness over generations, strips of a simulated trial."""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
 
-from fsa_evolve.atomic import write_atomic
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, out: str | Path, *, dpi: int) -> Path:
-    """Lay out, write atomically as PNG, and close the figure."""
-    fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=dpi)
-    _pyplot().close(fig)
-    write_atomic(out, buffer.getvalue())
-    return Path(out)
+from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 
 
 def plot_fitness(history: Sequence[dict[str, Any]], out: str | Path, *, title: str = "") -> Path:

@@ -61,7 +61,8 @@ def main():
     out.update({"finished": finished, "state": GoalStatus.to_string(client.get_state()),
                 "outcome": result.outcome if result else None, "steps": result.steps if result else None,
                 "reason": result.reason if result else None, "trace": list(result.trace) if result else [],
-                "transitions": len(transitions), "statuses": len(statuses),
+                "transitions": sum(not t.path for t in transitions), "statuses": len(statuses),
+                "all_steps": [["/".join([*t.path, t.from_state]), t.outcome, t.to] for t in transitions],
                 "last_status": {"running": statuses[-1].running, "outcome": statuses[-1].outcome} if statuses else None,
                 "structure_states": len(structures[-1].states) if structures else 0,
                 "goals": len(goals), "goals_after_result": sum(t > ended for t in goals), "ended_at": ended})

@@ -21,7 +21,7 @@ from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, Rotati
                                   add_table, filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
-from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, PUSH_BACKOFF, carry_height,
+from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, KINDS, PUSH_BACKOFF, carry_height,
                                            grip_height, release_height)
 
 from pydrake.geometry import Box, Cylinder  # noqa: E402
@@ -43,8 +43,6 @@ MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means anothe
 PATH_ATTEMPTS = 8  # start poses tried (each with a random restart) before a path is called unreachable
 TOOL_KEY = "@tool"
 
-
-KINDS = ("box", "cylinder", "bottle", "bag")
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ import numpy as np
 
 from fsa_evolve import __version__
 from fsa_evolve.drake.pr2 import MODEL_PATH, Pr2Kinematics, TableSpec
-from fsa_evolve.evaluation import make_rng
+from fsa_evolve.streams import MapStream, make_rng
 from fsa_evolve.executors import Executor
 from fsa_evolve.reachability import MODES, TOP_DOWN_HEIGHTS, TOP_GRASP_DEPTH, ReachabilityMap
 
@@ -96,7 +96,7 @@ def _ik(p_BT: list[float], axis: list[float], table: TableSpec, rng: np.random.G
 
 
 def _down_rng(seed: int, layer: int, i: int, j: int) -> np.random.Generator:
-    return make_rng(seed, len(MODES) + layer, i, j)
+    return make_rng(seed, MapStream.LAYERS + layer, i, j)
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,7 @@ class RowJob:
         for m, mode in enumerate(self.modes):
             for j, y in enumerate(self.ys):
                 out[m, j] = query(mode, self.x, y, table=self.table, obj=self.obj,
-                                  rng=make_rng(self.seed, MODES.index(mode), self.i, j))
+                                  rng=make_rng(self.seed, MapStream[mode.upper()], self.i, j))
         for k, z in enumerate(self.zs):
             for j, y in enumerate(self.ys):
                 out[len(self.modes) + k, j] = query_down(self.x, y, z, table=self.table,
@@ -186,9 +186,9 @@ class CheckJob:
     zs: tuple[float, ...] = ()  # one height per point, for a top-down query
 
     def __call__(self) -> list[list[bool]]:
-        return [[query(mode, x, y, table=self.table, obj=self.obj, rng=make_rng(self.seed, 99, self.first + k, m))
+        return [[query(mode, x, y, table=self.table, obj=self.obj, rng=make_rng(self.seed, MapStream.CHECK, self.first + k, m))
                  for m, mode in enumerate(MODES)]
-                + [query_down(x, y, self.zs[k], table=self.table, rng=make_rng(self.seed, 99, self.first + k, 99))]
+                + [query_down(x, y, self.zs[k], table=self.table, rng=make_rng(self.seed, MapStream.CHECK, self.first + k, 99))]
                 for k, (x, y) in enumerate(self.points)]
 
 

@@ -1,9 +1,9 @@
 """Validation: run an FSA with Drake-backed skills on randomised scenarios, beside the symbolic run.
 
-Trial ``k`` draws its scenario from ``(seed, VALIDATE_STREAM, k, 0)`` and its skills' random
-events from ``(seed, VALIDATE_STREAM, k, 1)`` on both backends, so the two runs of a trial
+Trial ``k`` draws its scenario from ``(seed, Stream.VALIDATE, k, 0)`` and its skills' random
+events from ``(seed, Stream.VALIDATE, k, 1)`` on both backends, so the two runs of a trial
 start alike and see the same detection noise and aborted motions until their physics
-differ; IK restarts in Drake draw from ``(seed, VALIDATE_STREAM, k, 2)``. A trial's result
+differ; IK restarts in Drake draw from ``(seed, Stream.VALIDATE, k, 2)``. A trial's result
 depends on nothing else, so any number of workers gives the same report.
 """
 
@@ -17,9 +17,11 @@ from typing import Any, Callable, Sequence
 
 from fsa_evolve.drake.world import DrakeWorld
 from fsa_evolve.errors import InputError
-from fsa_evolve.evaluation import VALIDATE_STREAM, make_rng, wilson_interval
+from fsa_evolve.evaluation import wilson_interval
 from fsa_evolve.executors import Executor
-from fsa_evolve.fsa import CompiledFsa, Episode, SkillFsa
+from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.fsa import Episode, SkillFsa
+from fsa_evolve.runtime import Plan, compile_fsa
 from fsa_evolve.skills import Skill, SkillLibrary
 from fsa_evolve.tasks import Task, get_task
 from fsa_evolve.tasks.manipulation import SymbolicWorld, WorldFactory
@@ -27,7 +29,7 @@ from fsa_evolve.tasks.manipulation import SymbolicWorld, WorldFactory
 
 def drake_library(task: Task) -> SkillLibrary:
     """The task's skills bound to Drake physics: the same specs, hence the same FSA files."""
-    return SkillLibrary.of(Skill(skill.spec, skill.run, "drake") for skill in task.library.skills.values())
+    return SkillLibrary.of(Skill(skill.spec, skill.run, "drake") for skill in task.all_skills.skills.values())
 
 
 def factory(task: Task, source: str = "--task") -> WorldFactory:
@@ -47,7 +49,7 @@ class ValidationTrial:
     """One scenario, run symbolically and in Drake. Picklable, for process pools."""
 
     task: str
-    fsa: SkillFsa
+    fsa: SkillFsa | Plan  # a plan: a file's FSA with the files its fsa: states run
     seed: int
     budget: int
     record: str | None = None  # a folder for the pictures of this trial's Drake run
@@ -57,16 +59,16 @@ class ValidationTrial:
         started = time.perf_counter()
         task = get_task(self.task)
         make = factory(task)
-        scenario = make.make_scenario(make_rng(self.seed, VALIDATE_STREAM, k, 0))
+        scenario = make.make_scenario(make_rng(self.seed, Stream.VALIDATE, k, 0))
         symbolic = SymbolicWorld(scenario, make.config, make.rmap)
-        episode = CompiledFsa(self.fsa, task.library).run(
-            symbolic, rng=make_rng(self.seed, VALIDATE_STREAM, k, 1), budget=self.budget)
+        episode = compile_fsa(self.fsa, task.all_skills).run(
+            symbolic, rng=make_rng(self.seed, Stream.VALIDATE, k, 1), budget=self.budget)
         sym = _episode(symbolic, episode, task.score(symbolic, episode))
-        drake = DrakeWorld(scenario, make.config, ik_rng=make_rng(self.seed, VALIDATE_STREAM, k, 2),
+        drake = DrakeWorld(scenario, make.config, ik_rng=make_rng(self.seed, Stream.VALIDATE, k, 2),
                            record=None if self.record is None else Path(self.record) / f"trial{k:03d}",
                            odds=self.odds == "symbolic")
-        episode = CompiledFsa(self.fsa, drake_library(task)).run(
-            drake, rng=make_rng(self.seed, VALIDATE_STREAM, k, 1), budget=self.budget)
+        episode = compile_fsa(self.fsa, drake_library(task)).run(
+            drake, rng=make_rng(self.seed, Stream.VALIDATE, k, 1), budget=self.budget)
         drk = {**_episode(drake, episode, task.score(drake, episode)), "physics": drake.events}
         return {"trial": k, "robot": list(scenario.robot),
                 "objects": {t.name: [t.kind, round(t.x, 4), round(t.y, 4)] for t in scenario.things},
@@ -76,7 +78,7 @@ class ValidationTrial:
 ODDS = ("symbolic", "none")
 
 
-def validate(task_name: str, fsa: SkillFsa, *, trials: int, seed: int, budget: int, executor: Executor,
+def validate(task_name: str, fsa: SkillFsa | Plan, *, trials: int, seed: int, budget: int, executor: Executor,
              record: str | Path | None = None, record_trials: int = 1,
              progress: Callable[[int, int], None] | None = None, odds: str = "symbolic") -> dict[str, Any]:
     """Run ``trials`` scenarios on both backends; return the report (see ``summarise_validation``).

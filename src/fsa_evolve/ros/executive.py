@@ -4,13 +4,16 @@ It loads the FSA (a path, or ``~fsa`` after ``rosparam load``), checks it agains
 that are actually served (their specs on the parameter server at ``/skills/<name>``, their
 action servers answering) before anything moves, then runs it: each state is one Skill goal
 to ``/skills/<name>`` with the state's parameter values and the blackboard (JSON), whose
-result gives the outcome and the new blackboard. A state whose skill is ``fsa:<file>`` runs
-that FSA (its steps call the same skill servers) and takes its terminal outcome. The step
-budget, a per-skill timeout and preemption are enforced; a skill server that dies or stops
+result gives the outcome and the new blackboard. The FSA runs on ``fsa_evolve.runtime``, the
+runtime of every other place an FSA runs: this node supplies only the skill call (a goal)
+and what to publish at each step, so a state whose skill is ``fsa:<file>`` runs that file's
+FSA (to any depth, its steps calling the same skill servers) under the runtime's budget
+rule. A per-skill timeout and preemption are enforced; a skill server that dies or stops
 answering ends the run ``aborted`` with the reason, and after an outcome no goal is sent.
 
 Interfaces: the action ``~run`` (RunFsa: start, cancel to preempt, start again), the topics
-``~status`` (ExecutiveStatus, every step), ``~transitions`` (FsaTransition, one per step) and
+``~status`` (ExecutiveStatus, every step), ``~transitions`` (FsaTransition, one per step at
+any depth) and
 ``~structure`` (FsaStructure, latched, for drawing). With ``~run_once`` the node runs ``~fsa``
 (or ``~fsa_path``) once at start and exits with 0 if it ``succeeded``, 1 otherwise, 2 if the
 FSA could not be run. Parameters: ``~budget`` (50), ``~skill_timeout`` (30 s), ``~connect_timeout`` (10 s).
@@ -30,16 +33,13 @@ import rospy
 from actionlib_msgs.msg import GoalStatus
 from std_msgs.msg import Header
 
-from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.fsa import SkillFsa
-from fsa_evolve.fsa_io import check_fsa_document, parse_fsa, read_fsa_document
-from fsa_evolve.hierarchy import PREFIX, SUB_BUDGET, resolve
+from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
+from fsa_evolve.fsa_io import check_fsa_document, read_fsa_document
+from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load_plan, wanted_skills
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
 from fsa_evolve.ros.master import MasterWatch
-from fsa_evolve.skills import ParamSpec, SkillSpec
-
-TIMEOUT = "timeout"
+from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
 
 
 class RunAborted(FsaEvolveError):
@@ -61,40 +61,6 @@ def served_specs(get_param: Callable[..., Any]) -> dict[str, SkillSpec]:
                        for p in d.get("params", []))
         specs[name] = SkillSpec(name, tuple(d["outcomes"]), params, d.get("doc", ""))
     return specs
-
-
-class Plan:
-    """A validated FSA with its sub-FSAs (``fsa:`` states), against the served specs."""
-
-    def __init__(self, document: dict[str, Any], source: str, specs: dict[str, SkillSpec]) -> None:
-        self.source = source
-        self.specs = dict(specs)
-        self.subs: dict[str, SkillFsa] = {}
-        for name, body in (document.get("states") or {}).items():
-            skill = body.get("skill") if isinstance(body, dict) else None
-            if isinstance(skill, str) and skill.startswith(PREFIX) and skill not in self.subs:
-                path = resolve(skill)
-                if not path.is_file():
-                    raise InputError(source, f"{skill}: no FSA file {path}", f"states.{name}.skill")
-                inner_doc = read_fsa_document(path)
-                inner = parse_fsa(inner_doc, specs, source=str(path))
-                if any(s.skill.startswith(PREFIX) for s in inner.states):
-                    raise InputError(str(path), "an FSA used as a skill may not itself call FSA skills", "states")
-                self.subs[skill] = inner
-                self.specs[skill] = SkillSpec(skill, (*inner.outcomes, TIMEOUT))
-        try:
-            self.fsa = parse_fsa(document, self.specs, source=source)
-        except InputError as exc:
-            if "unknown skill" in str(exc):
-                served = ", ".join(sorted(specs)) or "none (is a skill server running?)"
-                raise InputError(exc.source, f"{exc.what}; skills served now: {served}", exc.where) from None
-            raise
-
-    def skills(self) -> set[str]:
-        names = {s.skill for s in self.fsa.states if not s.skill.startswith(PREFIX)}
-        for inner in self.subs.values():
-            names |= {s.skill for s in inner.states}
-        return names
 
 
 def master_unreachable(exc: OSError) -> str:
@@ -127,37 +93,34 @@ class Executive:
 
     # --- loading and checking ---
 
-    def load(self, fsa_path: str = "") -> Plan:
+    def load(self, fsa_path: str = "") -> tuple[Plan, Machine]:
+        """The FSA (and the files its fsa: states run) checked against the served skills, and
+        bound to them; every skill server it needs answers."""
         if fsa_path:
-            document, source = read_fsa_document(fsa_path), fsa_path
+            document, source, base = read_fsa_document(fsa_path), fsa_path, Path(fsa_path).resolve().parent
         else:
             data = self.get_param("~fsa", None)
             self._own = self._private()
-            source = rospy.resolve_name("~fsa")
+            source, base = rospy.resolve_name("~fsa"), None
             if data is None:
                 raise InputError(source, "no FSA: give a file (fsa_path) or 'rosparam load FILE " + source + "'")
             document = check_fsa_document(data, source)
-        plan = Plan(document, source, self._wait_for_specs(document))
+        specs = self._wait_for_specs(wanted_skills(document, base))
+        try:
+            plan = load_plan(document, specs, source=source, base=base)
+        except InputError as exc:
+            if "unknown skill" in exc.what:
+                served = ", ".join(sorted(specs)) or "none (is a skill server running?)"
+                raise InputError(exc.source, f"{exc.what}; skills served now: {served}", exc.where) from None
+            raise
         for name in sorted(plan.skills()):
             self._client(name)
         self.structure_pub.publish(self._structure(plan))
-        return plan
+        return plan, compile_plan(plan, self._skill)
 
-    def _wait_for_specs(self, document: dict[str, Any]) -> dict[str, SkillSpec]:
-        """The served specs, once every skill the FSA (and its fsa: files) names is among them
-        or ``connect_timeout`` has passed (skill servers may still be starting)."""
-        wanted = set()
-        for body in (document.get("states") or {}).values():
-            skill = body.get("skill") if isinstance(body, dict) else None
-            if not isinstance(skill, str):
-                continue
-            if skill.startswith(PREFIX):
-                path = resolve(skill)
-                if path.is_file():
-                    inner = read_fsa_document(path).get("states") or {}
-                    wanted |= {b.get("skill") for b in inner.values() if isinstance(b, dict)}
-            else:
-                wanted.add(skill)
+    def _wait_for_specs(self, wanted: set[str]) -> dict[str, SkillSpec]:
+        """The served specs, once every skill in ``wanted`` is among them or ``connect_timeout``
+        has passed (skill servers may still be starting)."""
         deadline = time.monotonic() + self.connect_timeout
         while True:
             specs = served_specs(self.get_param)
@@ -182,7 +145,12 @@ class Executive:
 
     # --- running ---
 
-    def _call(self, skill: str, values: tuple[float, ...], board: dict) -> str:
+    def _skill(self, name: str) -> SkillFunction:
+        """The runtime's hook for the skill ``name``: a goal to its server (its own world and
+        random numbers; the runtime's are unused)."""
+        return lambda values, world, board, rng: self._call(name, values, board)
+
+    def _call(self, skill: str, values: tuple[float, ...], board: Blackboard) -> str:
         if self._preempt():
             raise RunPreempted("preempted")
         client = self.clients[skill]
@@ -207,61 +175,20 @@ class Executive:
         board.update(json.loads(result.blackboard or "{}"))
         return result.outcome
 
-    def run(self, plan: Plan, budget: int = 0, feedback: Callable[[str, str, int], None] | None = None
-            ) -> tuple[str, int, str, list[str]]:
-        """(outcome, steps, reason, trace); outcome 'aborted' or 'preempted' when it could not end."""
+    def run(self, plan: Plan, machine: Machine, budget: int = 0,
+            feedback: Callable[[str, str, int], None] | None = None) -> tuple[str, int, str, list[str]]:
+        """(outcome, steps, reason, trace); outcome 'aborted' or 'preempted' when it could not end.
+        Steps and trace are the top machine's; every step at any depth is published."""
         budget = budget or self.budget
-        fsa, board = plan.fsa, {}
-        states = {s.name: s for s in fsa.states}
-        name, steps, trace = fsa.start, 0, []
-        t0 = time.monotonic()
-        outcome, last = "", ""
+        seen = _Publisher(self, plan, budget, feedback)
         try:
-            while steps < budget:
-                state = states[name]
-                self._status(plan, state.name, state.skill, last, steps, budget, t0, True)
-                if feedback is not None:
-                    feedback(state.name, state.skill, steps)
-                if state.skill.startswith(PREFIX):
-                    result = self._run_sub(plan, plan.subs[state.skill], board)
-                else:
-                    result = self._call(state.skill, plan.specs[state.skill].values(state.params), board)
-                steps += 1
-                trace.append(f"{state.name}:{result}")
-                targets = dict(state.transitions)
-                if result not in targets:
-                    raise RunAborted(f"skill '{state.skill}' returned '{result}', which it does not declare")
-                target, last = targets[result], result
-                self.transition_pub.publish(FsaTransition(header=Header(stamp=rospy.Time.now()), from_state=state.name,
-                                                          outcome=result, to=target, step=steps))
-                if target not in states:
-                    outcome = target
-                    break
-                name = target
-            else:
-                outcome = TIMEOUT
-            reason = ""
+            outcome, reason = machine.run(None, rng=None, budget=budget, record=False, observer=seen).outcome, ""
         except RunPreempted:
             outcome, reason = "preempted", "preempted"
-        except RunAborted as exc:
+        except (RunAborted, SkillError) as exc:
             outcome, reason = "aborted", str(exc)
-        self._status(plan, "", "", last, steps, budget, t0, False, outcome)
-        return outcome, steps, reason, trace
-
-    def _run_sub(self, plan: Plan, inner: SkillFsa, board: dict) -> str:
-        """An ``fsa:`` state: the inner FSA to its end (or SUB_BUDGET steps), on the same servers."""
-        states = {s.name: s for s in inner.states}
-        name = inner.start
-        for _ in range(SUB_BUDGET):
-            state = states[name]
-            result = self._call(state.skill, plan.specs[state.skill].values(state.params), board)
-            target = dict(state.transitions).get(result)
-            if target is None:
-                raise RunAborted(f"skill '{state.skill}' returned '{result}', which it does not declare")
-            if target not in states:
-                return target
-            name = target
-        return TIMEOUT
+        self._status(plan, "", "", seen.last, seen.steps, budget, seen.t0, False, outcome)
+        return outcome, seen.steps, reason, seen.trace
 
     def _status(self, plan: Plan, state: str, skill: str, last: str, step: int, budget: int, t0: float,
                 running: bool, outcome: str = "") -> None:
@@ -271,7 +198,7 @@ class Executive:
 
     def _execute(self, goal: Any) -> None:
         try:
-            plan = self.load(goal.fsa_path)
+            plan, machine = self.load(goal.fsa_path)
         except FsaEvolveError as exc:
             self.server.set_aborted(RunFsaResult(outcome="aborted", steps=0, reason=str(exc)))
             return
@@ -283,7 +210,7 @@ class Executive:
         def feedback(state: str, skill: str, step: int) -> None:
             self.server.publish_feedback(RunFsaFeedback(state=state, skill=skill, step=step))
 
-        outcome, steps, reason, trace = self.run(plan, goal.budget, feedback)
+        outcome, steps, reason, trace = self.run(plan, machine, goal.budget, feedback)
         self._preempt = lambda: False
         result = RunFsaResult(outcome=outcome, steps=steps, reason=reason, trace=trace)
         if outcome == "preempted":
@@ -294,6 +221,30 @@ class Executive:
             self.server.set_succeeded(result)
 
 
+class _Publisher(Observer):
+    """The executive's observer: status on every step at any depth, a transition message per
+    step, action feedback and the trace for the top machine's steps."""
+
+    def __init__(self, executive: Executive, plan: Plan, budget: int,
+                 feedback: Callable[[str, str, int], None] | None) -> None:
+        self.executive, self.plan, self.budget, self.feedback = executive, plan, budget, feedback
+        self.t0 = time.monotonic()
+        self.steps, self.last, self.trace = 0, "", []
+
+    def entering(self, step: Step) -> None:
+        self.executive._status(self.plan, step.where, step.skill, self.last, self.steps, self.budget, self.t0, True)
+        if self.feedback is not None and not step.path:
+            self.feedback(step.state, step.skill, step.number - 1)
+
+    def stepped(self, step: Step) -> None:
+        self.executive.transition_pub.publish(FsaTransition(
+            header=Header(stamp=rospy.Time.now()), fsa=step.source, path=list(step.path), from_state=step.state,
+            outcome=step.outcome, to=step.target, step=step.number))
+        if not step.path:
+            self.steps, self.last = step.number, step.outcome
+            self.trace.append(f"{step.state}:{step.outcome}")
+
+
 def main() -> int:
     rospy.init_node("executive")
     executive = Executive(rospy.get_param)
@@ -302,12 +253,12 @@ def main() -> int:
         rospy.spin()
         return 0
     try:
-        plan = executive.load(str(rospy.get_param("~fsa_path", "")))
+        plan, machine = executive.load(str(rospy.get_param("~fsa_path", "")))
     except (FsaEvolveError, OSError) as exc:
         print(f"executive: error: {master_unreachable(exc) if isinstance(exc, OSError) else exc}", file=sys.stderr)
         rospy.signal_shutdown("bad FSA")  # actionlib's threads would keep the process alive
         return 2
-    outcome, steps, reason, trace = executive.run(plan)
+    outcome, steps, reason, trace = executive.run(plan, machine)
     line = f"executive: {Path(plan.source).name}: {outcome} after {steps} step(s)" + (f": {reason}" if reason else "")
     print(line, flush=True)
     rospy.loginfo(line)

@@ -14,8 +14,8 @@ actually served. ``~reset`` (ResetWorld) draws a new scenario.
 
 Parameters: ``~task`` (reach), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
 skill noise (seed, 12, 1)), ``~delay`` (0 s: extra time each skill takes, as a real one would),
-``~skills`` (default: all the task's skills but ``fsa:`` ones, which the executive runs
-itself, plus the skills those call, plus, in a manipulation world, all ten manipulation skills).
+``~skills`` (default: every skill of the task's world, ``Task.all_skills``, but ``fsa:`` ones,
+which the executive runs itself, plus the skills those call).
 """
 
 from __future__ import annotations
@@ -30,18 +30,15 @@ import actionlib
 import rospy
 
 from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.evaluation import make_rng
 from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
 from fsa_evolve.ros.master import MasterWatch
 from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
+from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
+from fsa_evolve.runtime import PREFIX
 from fsa_evolve.tasks import get_task
-from fsa_evolve.tasks.manipulation import WorldFactory
-from fsa_evolve.tasks.manipulation import library as manipulation_library
 
-SERVE_STREAM = 12
-MANIPULATION_SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp",
-                       "place", "open_gripper")
+SERVE_STREAM = Stream.SKILL_SERVER
 BACKENDS = ("symbolic", "drake", "pr2")
 PR2_SKILLS = ("move_base",)  # the skills with an adapter on the real robot
 
@@ -63,14 +60,13 @@ class SkillServer:
             self.move_base = Pr2MoveBase(str(get_param("~move_base_action", "move_base")),
                                          str(get_param("~base_frame", "base_link")),
                                          float(get_param("~move_base_timeout", 60.0)))
-        served = {s.name: s for s in self.task.library.skills.values() if not s.name.startswith("fsa:")}
-        for skill in self.task.library.skills.values():  # and what the task's fsa: skills call
+        # Every skill of the task's world but fsa: ones (the executive runs those itself), and
+        # what the task's fsa: skills call.
+        served = {s.name: s for s in self.task.all_skills.skills.values() if not s.name.startswith(PREFIX)}
+        for skill in self.task.library.skills.values():
             inner = getattr(skill.run, "library", None)
             if isinstance(inner, SkillLibrary):
                 served.update({s.name: s for s in inner.skills.values() if s.name not in served})
-        if isinstance(self.task.make_world, WorldFactory):  # a manipulation world: all its skills act on it
-            served.update({s.name: s for s in manipulation_library(MANIPULATION_SKILLS, self.backend).skills.values()
-                           if s.name not in served})
         served = list(served.values())
         if self.backend == "pr2":
             missing = sorted(set(wanted or ()) - set(PR2_SKILLS))

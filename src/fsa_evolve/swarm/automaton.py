@@ -267,11 +267,3 @@ def _compile_state(transitions: tuple[Transition, ...], targets: tuple[int, ...]
     namespace: dict = {}
     exec("\n".join(lines), {"abs": abs}, namespace)  # noqa: S102
     return namespace["step"]
-
-
-@lru_cache(maxsize=4096)
-def compiled_phenome(data: bytes, n_sensors: int = N_SENSORS) -> CompiledAutomaton:
-    """The compiled automaton of a phenome string (cached: a swarm shares few phenomes)."""
-    from fsa_evolve.swarm.phenome import decode
-
-    return compile_automaton(decode(data, n_sensors=n_sensors))

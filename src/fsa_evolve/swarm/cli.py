@@ -233,3 +233,8 @@ def cmd_swarm_offline(args: argparse.Namespace) -> int:
           f"{s['best_bytes']} bytes; {s['seconds']:.0f} s")
     print(f"  files: {files['best']}, {files['yaml']}, {files['fitness']}")
     return 0
+
+
+# The commands this part adds to ``fsa-evolve`` (``add_parsers`` declares their arguments).
+COMMANDS: dict[str, Callable[[argparse.Namespace], int]] = {
+    "swarm": cmd_swarm, "swarm-offline": cmd_swarm_offline, "phenome": cmd_phenome}

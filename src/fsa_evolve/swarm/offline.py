@@ -21,12 +21,11 @@ import numpy as np
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.executors import Executor
+from fsa_evolve.streams import Stream
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.onboard import SwarmConfig, run_swarm
 from fsa_evolve.swarm.phenome import decode_cached, dump_yaml, encode
 
-EVALUATE_STREAM = 10
-BREED_STREAM = 11
 WARM_UP = 30.0  # s of each evaluation not counted
 
 
@@ -70,7 +69,7 @@ class OfflineResult:
 def evolve_offline(start: bytes, config: OfflineConfig, swarm: SwarmConfig, *, seed: int, executor: Executor,
                    progress: Callable[[int], None] | None = None) -> OfflineResult:
     t0 = time.perf_counter()
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(BREED_STREAM,)))
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_OFFLINE_BREED,)))
 
     def child(parent: bytes) -> bytes:
         a = decode_cached(parent)
@@ -83,7 +82,7 @@ def evolve_offline(start: bytes, config: OfflineConfig, swarm: SwarmConfig, *, s
     start_fitness = float("nan")
     best, best_fitness = start, float("-inf")
     for g in range(config.generations):
-        jobs = [(p, swarm, seed, (EVALUATE_STREAM, g, i)) for i, p in enumerate(population)]
+        jobs = [(p, swarm, seed, (Stream.SWARM_OFFLINE_EVALUATE, g, i)) for i, p in enumerate(population)]
         fitness = np.array(executor.map(swarm_fitness, jobs))
         if g == 0:
             start_fitness = float(fitness[0])
@@ -107,7 +106,7 @@ def evolve_offline(start: bytes, config: OfflineConfig, swarm: SwarmConfig, *, s
 
 
 def write_offline(result: OfflineResult, out: Path) -> dict[str, Path]:
-    from fsa_evolve.plots import _pyplot, _save
+    from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "best.bin", result.best)

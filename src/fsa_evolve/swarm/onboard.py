@@ -27,13 +27,12 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from fsa_evolve.errors import FsaEvolveError
+from fsa_evolve.streams import Stream
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, compiled_phenome, depth
+from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
-from fsa_evolve.swarm.phenome import decode_cached, encode
+from fsa_evolve.swarm.phenome import compiled_phenome, decode_cached, encode
 
-SWARM_STREAM = 7  # (seed, 7, run): one on-line evolution run
-CA_STREAM = 8  # (seed, 8, start): the collision-avoidance test's starts
 RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitness timer": 2,
              "link partner": 1, "link role": 1, "bytes received": 2, "partner fitness": 2, "random state": 4,
              "sensor values h1..h6": 6, "instruction and parameter": 2, "transition cursor": 2}
@@ -217,151 +216,197 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
     """One on-line, on-board evolution run from every robot holding ``start`` (or robot i
     holding ``start[i]``), at random poses unless ``poses`` (robots x 3) are given; with
     ``evolve=False`` the robots only run their automata (no mutation, no links). Randomness:
-    the SeedSequence ``(seed, key)``, key ``(SWARM_STREAM, run)`` unless given."""
-    if config.reduction not in REDUCTIONS:
-        raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
-    root = np.random.SeedSequence(seed, spawn_key=key if key is not None else (SWARM_STREAM, run))
-    world_seq, robots_seq = root.spawn(2)
-    world_rng = np.random.default_rng(world_seq)
-    robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
-    n, tick = config.robots, config.arena.tick
-    arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses, world_rng)
-    phenome = [start] * n if isinstance(start, bytes) else list(start)
-    if len(phenome) != n:
-        raise ValueError(f"{len(phenome)} start phenomes for {n} robots")
-    compiled = [compiled_phenome(p) for p in phenome]
-    q = [0] * n
-    fitness = np.zeros(n, dtype=np.int64)
-    next_mutation = config.mutation_period * np.array([r.random() for r in robot_rng]) + 1e-9
-    link_of: list[_Link | None] = [None] * n
-    links: list[_Link] = []
-    met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
-    upper = np.triu(np.ones((n, n), dtype=bool), 1)
-    peak_ram = np.array([ram_need(p) for p in phenome])
-    counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
-              "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
-    cmin, cmax = config.comm_range
-    every = max(1, int(round(config.sample_period / tick)))
-    window = int(round(config.cluster_window / config.sample_period))
-    samples = config.ticks // every + 1
-    rec = {k: np.zeros((samples, n)) for k in ("x", "y", "theta")}
-    rec_fit = np.zeros((samples, n), dtype=np.int64)
-    rec_size = np.zeros((samples, n), dtype=np.int64)
-    rec_instr = np.zeros((samples, n), dtype=np.int64)
-    rec_clu = np.zeros((samples, n), dtype=bool)
-    snapshots: dict[float, np.ndarray] = {}
-    snap_ticks = {int(round(m * 60 / tick)): m for m in snapshot_minutes}
+    the SeedSequence ``(seed, key)``, key ``(Stream.SWARM, run)`` unless given."""
+    swarm = Swarm(start, config, seed, run, snapshot_minutes=snapshot_minutes, key=key, poses=poses)
+    for k in range(1, config.ticks + 1):
+        swarm.tick(k, evolve=evolve)
+        if progress is not None and k % 750 == 0:
+            progress(k, config.ticks)
+    return swarm.result()
 
-    def record(s: int, instr: np.ndarray) -> None:
-        rec["x"][s], rec["y"][s], rec["theta"][s] = arena.x, arena.y, arena.theta
-        rec_fit[s] = fitness
-        rec_size[s] = [len(p) for p in phenome]
-        rec_instr[s] = instr
-        if s >= window:
-            still = np.hypot(arena.x - rec["x"][s - window], arena.y - rec["y"][s - window]) < config.cluster_motion
-            rec_clu[s] = still & (arena.contacts >= config.cluster_contacts)
 
-    def need_ram(i: int, need: int, t: float) -> None:
-        peak_ram[i] = max(peak_ram[i], need)
-        if peak_ram[i] > config.ram_limit:
-            raise SwarmError(f"robot {i} needed {int(peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
-                             f"a Jasmine has {config.ram_limit} for evolution")
+class Swarm:
+    """A swarm in its arena, run tick by tick: each tick moves and senses, steps every
+    automaton, then (when evolving) runs the links and the robots' mutations, and samples."""
 
-    def install(i: int, data: bytes, t: float) -> None:
-        phenome[i] = data
-        compiled[i] = compiled_phenome(data)
-        q[i] = 0
-        need_ram(i, ram_need(data), t)
+    def __init__(self, start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0, *,
+                 snapshot_minutes: tuple[float, ...] = (), key: tuple[int, ...] | None = None,
+                 poses: np.ndarray | None = None) -> None:
+        if config.reduction not in REDUCTIONS:
+            raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
+        self.config, self.seed, self.run = config, seed, run
+        root = np.random.SeedSequence(seed, spawn_key=key if key is not None else (Stream.SWARM, run))
+        world_seq, robots_seq = root.spawn(2)
+        world_rng = np.random.default_rng(world_seq)
+        self.robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
+        n = self.n = config.robots
+        self.arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses,
+                           world_rng)
+        self.phenome = [start] * n if isinstance(start, bytes) else list(start)
+        if len(self.phenome) != n:
+            raise ValueError(f"{len(self.phenome)} start phenomes for {n} robots")
+        self.compiled = [compiled_phenome(p) for p in self.phenome]
+        self.q = [0] * n
+        self.fitness = np.zeros(n, dtype=np.int64)
+        self.next_mutation = config.mutation_period * np.array([r.random() for r in self.robot_rng]) + 1e-9
+        self.link_of: list[_Link | None] = [None] * n
+        self.links: list[_Link] = []
+        self.met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
+        self.upper = np.triu(np.ones((n, n), dtype=bool), 1)
+        self.peak_ram = np.array([ram_need(p) for p in self.phenome])
+        self.counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
+                       "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
+        self.every = max(1, int(round(config.sample_period / config.arena.tick)))
+        self.window = int(round(config.cluster_window / config.sample_period))
+        self.samples = config.ticks // self.every + 1
+        self.rec = {k: np.zeros((self.samples, n)) for k in ("x", "y", "theta")}
+        self.rec_fit = np.zeros((self.samples, n), dtype=np.int64)
+        self.rec_size = np.zeros((self.samples, n), dtype=np.int64)
+        self.rec_instr = np.zeros((self.samples, n), dtype=np.int64)
+        self.rec_clu = np.zeros((self.samples, n), dtype=bool)
+        self.snapshots: dict[float, np.ndarray] = {}
+        self.snap_ticks = {int(round(m * 60 / config.arena.tick)): m for m in snapshot_minutes}
+        self.known = set(int(i) for i in Instruction)
+        for i in range(n):
+            self._need_ram(i, int(self.peak_ram[i]), 0.0)
+        self.instr = np.array([self.compiled[i].instructions[0] for i in range(n)])
+        self.param = np.array([self.compiled[i].params[0] for i in range(n)])
+        self.arena.update_contacts()
+        self._record(0)
+        if 0 in self.snap_ticks:
+            self.snapshots[self.snap_ticks[0]] = self.arena.pose
 
-    for i in range(n):
-        need_ram(i, int(peak_ram[i]), 0.0)
+    # --- one tick, phase by phase ---
 
-    def mutate_robot(i: int, t: float) -> None:
-        a = decode_cached(phenome[i])
+    def tick(self, k: int, *, evolve: bool = True) -> None:
+        tick = self.config.arena.tick
+        t_before, t = (k - 1) * tick, k * tick
+        self._move_and_sense(t_before, t)
+        if evolve:
+            self._run_links(t)
+            self._meet(t)
+            self._mutate_due(t)
+        self.instr = np.array([c.instructions[s] for c, s in zip(self.compiled, self.q)])
+        self.param = np.array([c.params[s] for c, s in zip(self.compiled, self.q)])
+        if k % self.every == 0:
+            self._record(k // self.every)
+            self.counts["instructions_as_idle"] += int(sum(v not in self.known for v in self.instr.tolist()))
+        if k in self.snap_ticks:
+            self.snapshots[self.snap_ticks[k]] = self.arena.pose
+
+    def _move_and_sense(self, t_before: float, t: float) -> None:
+        """The arena moves every robot by its instruction; each senses, earns fitness and steps
+        its automaton."""
+        self.arena.step(self.instr, self.param)
+        sensors = self.arena.sense()
+        self.fitness = calc_fitness_coll_avoid(self.fitness, self.instr, sensors, t_before, t, self.config)
+        h = sensors.tolist()
+        self.q = [c.step[s](hi) for c, s, hi in zip(self.compiled, self.q, h)]
+
+    def _run_links(self, t: float) -> None:
+        """Open links send on; one out of range breaks; a finished one installs the clone."""
+        config, d, counts = self.config, self.arena.dist, self.counts
+        for link in list(self.links):
+            i, j = link.sender, link.receiver
+            if d[i, j] > config.comm_range[1]:
+                counts["links_broken"] += 1
+                self.link_of[i] = self.link_of[j] = None
+                self.links.remove(link)
+                continue
+            link.sent += config.link_rate * config.arena.tick
+            if link.sent >= link.total:
+                self._install(j, link.payload, t)
+                self.fitness[j] = self.fitness[i]  # the fitness travels last, so it is the sender's current one
+                counts["clones"] += 1
+                self.link_of[i] = self.link_of[j] = None
+                self.links.remove(link)
+
+    def _meet(self, t: float) -> None:
+        """Robots newly in range open a link: the fitter sends its phenome to the other."""
+        config, d = self.config, self.arena.dist
+        cmin, cmax = config.comm_range
+        for i, j in list(self.met.items()):
+            if d[i, j] > cmax:
+                del self.met[i]
+        near = d <= cmax
+        pairs = np.argwhere(near & (d >= cmin) & self.upper)
+        if not len(pairs):
+            return
+        crowd = near.sum(axis=1)
+        fitness, phenome, link_of = self.fitness, self.phenome, self.link_of
+        for i, j in pairs.tolist():
+            if link_of[i] or link_of[j] or self.met.get(i) == j or crowd[i] > config.crowd_limit \
+                    or crowd[j] > config.crowd_limit:
+                continue
+            self.met[i], self.met[j] = j, i
+            self.counts["links"] += 1
+            if fitness[i] == fitness[j] or phenome[i] == phenome[j]:
+                self.counts["links_without_transfer"] += 1
+                continue
+            s, r = (i, j) if fitness[i] > fitness[j] else (j, i)
+            link = _Link(s, r, phenome[s], len(phenome[s]) + config.link_header)
+            link_of[s] = link_of[r] = link
+            self.links.append(link)
+            self._need_ram(r, ram_need(phenome[r], receiving=link.payload), t)
+
+    def _mutate_due(self, t: float) -> None:
+        """On-board mutation of the robots whose time has come, deferred while a link is open."""
+        for i in np.flatnonzero(self.next_mutation <= t).tolist():
+            if self.link_of[i] is not None:
+                continue
+            self.next_mutation[i] += self.config.mutation_period
+            self._mutate_robot(i, t)
+
+    # --- a robot's own events ---
+
+    def _mutate_robot(self, i: int, t: float) -> None:
+        config, counts = self.config, self.counts
+        a = decode_cached(self.phenome[i])
         tries = config.plausibility_tries if config.reduction == "plausibility" else 1
         for _ in range(tries):
-            mutant, _, applied = mutate(a, rng=robot_rng[i], config=config.mutation)
+            mutant, _, applied = mutate(a, rng=self.robot_rng[i], config=config.mutation)
             if not applied:
                 counts["mutations_not_applied"] += 1
                 continue
             data = encode(mutant)
-            need_ram(i, ram_need(phenome[i], mutant=data, plausibility=tries > 1), t)
+            self._need_ram(i, ram_need(self.phenome[i], mutant=data, plausibility=tries > 1), t)
             if config.reduction == "plausibility" and not plausible(mutant):
                 counts["mutations_rejected"] += 1
                 continue
-            install(i, data, t)
+            self._install(i, data, t)
             counts["mutations"] += 1
             return
 
-    instr = np.array([compiled[i].instructions[0] for i in range(n)])
-    param = np.array([compiled[i].params[0] for i in range(n)])
-    arena.update_contacts()
-    record(0, instr)
-    if 0 in snap_ticks:
-        snapshots[snap_ticks[0]] = arena.pose
-    known = set(int(i) for i in Instruction)
-    for k in range(1, config.ticks + 1):
-        t_before, t = (k - 1) * tick, k * tick
-        arena.step(instr, param)
-        sensors = arena.sense()
-        fitness = calc_fitness_coll_avoid(fitness, instr, sensors, t_before, t, config)
-        h = sensors.tolist()
-        q = [c.step[s](hi) for c, s, hi in zip(compiled, q, h)]
-        if evolve:
-            # communication: running links, then new meetings
-            d = arena.dist
-            for link in list(links):
-                i, j = link.sender, link.receiver
-                if d[i, j] > cmax:
-                    counts["links_broken"] += 1
-                    link_of[i] = link_of[j] = None
-                    links.remove(link)
-                    continue
-                link.sent += config.link_rate * tick
-                if link.sent >= link.total:
-                    install(j, link.payload, t)
-                    fitness[j] = fitness[i]  # the fitness travels last, so it is the sender's current one
-                    counts["clones"] += 1
-                    link_of[i] = link_of[j] = None
-                    links.remove(link)
-            for i, j in list(met.items()):
-                if d[i, j] > cmax:
-                    del met[i]
-            near = d <= cmax
-            pairs = np.argwhere(near & (d >= cmin) & upper)
-            if len(pairs):
-                crowd = near.sum(axis=1)
-                for i, j in pairs.tolist():
-                    if link_of[i] or link_of[j] or met.get(i) == j or crowd[i] > config.crowd_limit \
-                            or crowd[j] > config.crowd_limit:
-                        continue
-                    met[i], met[j] = j, i
-                    counts["links"] += 1
-                    if fitness[i] == fitness[j] or phenome[i] == phenome[j]:
-                        counts["links_without_transfer"] += 1
-                        continue
-                    s, r = (i, j) if fitness[i] > fitness[j] else (j, i)
-                    link = _Link(s, r, phenome[s], len(phenome[s]) + config.link_header)
-                    link_of[s] = link_of[r] = link
-                    links.append(link)
-                    need_ram(r, ram_need(phenome[r], receiving=link.payload), t)
-            # on-board mutation, deferred while a link is open
-            for i in np.flatnonzero(next_mutation <= t).tolist():
-                if link_of[i] is not None:
-                    continue
-                next_mutation[i] += config.mutation_period
-                mutate_robot(i, t)
-        instr = np.array([c.instructions[s] for c, s in zip(compiled, q)])
-        param = np.array([c.params[s] for c, s in zip(compiled, q)])
-        if k % every == 0:
-            record(k // every, instr)
-            counts["instructions_as_idle"] += int(sum(v not in known for v in instr.tolist()))
-        if k in snap_ticks:
-            snapshots[snap_ticks[k]] = arena.pose
-        if progress is not None and k % 750 == 0:
-            progress(k, config.ticks)
-    return SwarmRun(config, seed, run, np.arange(samples) * every * tick, rec["x"], rec["y"], rec["theta"],
-                    rec_fit, rec_size, rec_instr, rec_clu, list(phenome), counts, peak_ram, snapshots)
+    def _install(self, i: int, data: bytes, t: float) -> None:
+        self.phenome[i] = data
+        self.compiled[i] = compiled_phenome(data)
+        self.q[i] = 0
+        self._need_ram(i, ram_need(data), t)
+
+    def _need_ram(self, i: int, need: int, t: float) -> None:
+        self.peak_ram[i] = max(self.peak_ram[i], need)
+        if self.peak_ram[i] > self.config.ram_limit:
+            raise SwarmError(f"robot {i} needed {int(self.peak_ram[i])} bytes of RAM at t = {t:.1f} s; "
+                             f"a Jasmine has {self.config.ram_limit} for evolution")
+
+    # --- what the run leaves ---
+
+    def _record(self, s: int) -> None:
+        arena, rec = self.arena, self.rec
+        rec["x"][s], rec["y"][s], rec["theta"][s] = arena.x, arena.y, arena.theta
+        self.rec_fit[s] = self.fitness
+        self.rec_size[s] = [len(p) for p in self.phenome]
+        self.rec_instr[s] = self.instr
+        w = self.window
+        if s >= w:
+            still = np.hypot(arena.x - rec["x"][s - w], arena.y - rec["y"][s - w]) < self.config.cluster_motion
+            self.rec_clu[s] = still & (arena.contacts >= self.config.cluster_contacts)
+
+    def result(self) -> SwarmRun:
+        times = np.arange(self.samples) * self.every * self.config.arena.tick
+        return SwarmRun(self.config, self.seed, self.run, times, self.rec["x"], self.rec["y"], self.rec["theta"],
+                        self.rec_fit, self.rec_size, self.rec_instr, self.rec_clu, list(self.phenome), self.counts,
+                        self.peak_ram, self.snapshots)
 
 
 # --- the collision-avoidance test ------------------------------------------------------------------
@@ -381,7 +426,7 @@ def collision_avoidance(data: bytes, seed: int = 0, starts: int = 3,
     ticks = int(round(CA_SECONDS / arena.tick))
     moving = touching = 0
     for start in range(starts):
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(CA_STREAM, start)))
+        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_TEST, start)))
         world = Arena(arena, random_poses(arena, 1, rng), rng)
         q = 0
         for _ in range(ticks):

@@ -21,7 +21,8 @@ import yaml
 from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import parse_yaml, read_bytes, read_text
 from fsa_evolve.swarm.automaton import FALSE, MAX_DEPTH, MAX_STATES, N_SENSORS, OP_TEXT, TEXT_OP, TRUE, \
-    Compare, Condition, Const, Instruction, Logic, MooreAutomaton, Op, Operand, Sensor, State, Transition
+    CompiledAutomaton, Compare, Condition, Const, Instruction, Logic, MooreAutomaton, Op, Operand, Sensor, State, \
+    Transition, compile_automaton
 
 MAX_BYTES = 512
 OP_TRUE, OP_FALSE, OP_AND, OP_OR, OP_SENSOR = 0x01, 0x02, 0x20, 0x21, 0x00
@@ -361,3 +362,9 @@ def parse_hex(text: str, source: str) -> bytes:
         return bytes.fromhex(cleaned)
     except ValueError as exc:
         raise InputError(source, f"not hexadecimal text ({exc})") from None
+
+
+@lru_cache(maxsize=4096)
+def compiled_phenome(data: bytes, n_sensors: int = N_SENSORS) -> CompiledAutomaton:
+    """The compiled automaton of a phenome string (cached: a swarm shares few phenomes)."""
+    return compile_automaton(decode(data, n_sensors=n_sensors))

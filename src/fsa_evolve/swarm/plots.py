@@ -8,7 +8,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from fsa_evolve.plots import _pyplot, _save
+from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 from fsa_evolve.swarm.arena import ArenaConfig
 
 

@@ -21,7 +21,7 @@ import numpy as np
 
 from fsa_evolve.errors import InputError
 from fsa_evolve.swarm.arena import Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.automaton import compiled_phenome
+from fsa_evolve.swarm.phenome import compiled_phenome
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
 from fsa_evolve.swarm.phenome import decode
 from fsa_evolve.swarm.wire import CHUNK, PROTOCOL_VERSION, UPLOAD_MAX, Frame, FrameParser, FrameType, UploadStatus, \

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import partial
+from functools import cached_property, partial
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -24,6 +24,17 @@ class Task:
     score: Callable[[Any, Episode], tuple[float, bool]]
     outcomes: tuple[str, ...] = DEFAULT_OUTCOMES
     defaults: Mapping[str, Any] = field(default_factory=dict)  # EvolutionConfig overrides
+    # Every skill that acts in the task's world, if more than ``library`` (what the GA may use):
+    # a hand-written FSA, or one run by an fsa: state, may name any of them.
+    world_skills: SkillLibrary | None = None
+
+    @cached_property
+    def all_skills(self) -> SkillLibrary:
+        """``library`` and ``world_skills``: the skills an FSA file of this task may name."""
+        if self.world_skills is None:
+            return self.library
+        extra = [s for s in self.world_skills.skills.values() if s.name not in self.library]
+        return SkillLibrary.of([*self.library.skills.values(), *extra])
 
 
 def _grasp() -> Task:

@@ -15,7 +15,8 @@ import numpy as np
 
 from fsa_evolve.fsa import Episode
 from fsa_evolve.tasks import Task
-from fsa_evolve.tasks.manipulation import TABLE_X, Scenario, SymbolicWorld, WorldFactory, box, library
+from fsa_evolve.tasks.manipulation import SKILLS as WORLD_SKILLS, TABLE_X, Scenario, SymbolicWorld, WorldFactory, \
+    box, library
 
 SKILLS = ("detect", "nn_move", "check_reachable", "push")  # the net is the only way to move
 EDGE = (0.40, 0.90)  # the robot's distance to the table's edge at the start
@@ -54,4 +55,5 @@ def make_task() -> Task:
         score=score,
         defaults={"population": 100, "trials": 10, "budget": 30, "target_fitness": 0.04,
                   "stall_generations": 150, "generations": 300},
+        world_skills=library(WORLD_SKILLS),
     )

@@ -20,9 +20,9 @@ import math
 import numpy as np
 
 from fsa_evolve.fsa import Episode
-from fsa_evolve.hierarchy import fsa_skill
+from fsa_evolve.runtime import fsa_skill
 from fsa_evolve.tasks import Task
-from fsa_evolve.tasks.manipulation import TABLE_X, Scenario, SymbolicWorld, Thing, WorldFactory, library
+from fsa_evolve.tasks.manipulation import SKILLS, TABLE_X, Scenario, SymbolicWorld, Thing, WorldFactory, library
 
 FLAT_SKILLS = ("select", "detect", "nn_move", "check_reachable", "grasp", "place", "open_gripper")
 REACH_SKILL = "fsa:reach.yaml"
@@ -93,4 +93,5 @@ def make_task(reuse: bool = True, approach: bool = False) -> Task:
         make_world=WorldFactory(make_scenario),
         score=score,
         defaults=APPROACH_DEFAULTS if approach else DEFAULTS,
+        world_skills=library(SKILLS),
     )

@@ -25,7 +25,7 @@ from fsa_evolve.evaluation import TrialBatch, spans, summarise, wilson_interval
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
 from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
-from fsa_evolve.plots import _pyplot, _save
+from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 from fsa_evolve.tasks import get_task
 
 
@@ -122,7 +122,12 @@ def _rate(successes: int, trials: int) -> str:
 
 
 def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: int, executor: Executor,
-                drake_trials: int = 0, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+                drake_trials: int = 0, validate: Callable[..., dict[str, Any]] | None = None,
+                progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """``validate``: ``fsa_evolve.drake.validate.validate``, needed when ``drake_trials`` > 0 (the
+    command line passes it: this module stays free of Drake)."""
+    if drake_trials and validate is None:
+        raise ValueError("drake_trials needs the Drake validate function")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     runs = [read_run(d) for d in run_dirs]
@@ -135,8 +140,6 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
         batch = TrialBatch(task.name, fsa, seed, budget)
         run["symbolic"] = summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
         if drake_trials:
-            from fsa_evolve.drake.validate import validate
-
             run["validation"] = validate(task.name, fsa, trials=drake_trials, seed=seed, budget=budget,
                                          executor=executor)
         run["fsa"], run["specs"] = fsa, task.library.specs
