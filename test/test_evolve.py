@@ -283,3 +283,20 @@ def test_an_edited_checkpoint_with_a_valid_checksum_is_still_checked(tmp_path, e
     document["sha256"] = _digest(document["payload"])
     path.write_text(json.dumps(document))
     assert_one_line_error(cli("evolve", *SMALL, "--out", str(out), "--resume"), str(path), message)
+
+
+def test_a_checkpoint_from_before_a_setting_existed_resumes_with_its_default(tmp_path) -> None:
+    task = get_task("grasp")
+    config = make_config({"population": 10, "generations": 3, "trials": 2}, source="test")
+    engine = Engine(task, config, seed=3, executor=SerialExecutor())
+    state = engine._generation(engine.initial_state())
+    older = {**engine.identity, "config": {k: v for k, v in engine.identity["config"].items()
+                                           if k not in ("mutation", "crossover")}}
+    save_checkpoint(tmp_path / "checkpoint.json", older, state)
+    again = load_checkpoint(tmp_path / "checkpoint.json", run=engine.identity, specs=engine.specs)
+    assert again.scores == state.scores and again.population == json.loads(json.dumps(state.population))
+    assert again.scores[0].states == state.scores[0].states  # read back as named scores
+    other = Engine(task, make_config({"mutation": "params"}, source="test", base=config), seed=3,
+                   executor=SerialExecutor())
+    with pytest.raises(InputError, match=r"differs in config\.mutation\)"):
+        load_checkpoint(tmp_path / "checkpoint.json", run=other.identity, specs=engine.specs)

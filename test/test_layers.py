@@ -96,3 +96,8 @@ def test_no_two_swarm_modules_import_each_other() -> None:
              if m.startswith("fsa_evolve.swarm.")}
     cycles = sorted(f"{a} <-> {b}" for a in graph for b in graph[a] if a in graph.get(b, ()) and a < b)
     assert cycles == []
+
+
+def test_every_module_says_what_it_is() -> None:
+    bare = [m for m, path in modules() if not ast.get_docstring(ast.parse(path.read_text()))]
+    assert bare == []

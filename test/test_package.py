@@ -167,3 +167,12 @@ def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path) -> N
     assert "first seen after test_leaky.py::test_leaks): sleep 600" in line, line
     pid = int(line.split()[1])
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
+
+
+def test_one_default_task_everywhere() -> None:
+    from fsa_evolve.tasks import DEFAULT_TASK
+
+    assert re.search(r"^TASK \?= (\w+)$", (ROOT / "Makefile").read_text(), re.MULTILINE).group(1) == DEFAULT_TASK
+    for launch in ("evolve.launch", "executive.launch"):
+        text = (ROOT / "launch" / launch).read_text()
+        assert re.search(r'<arg name="task" default="(\w+)"/>', text).group(1) == DEFAULT_TASK, launch

@@ -28,7 +28,7 @@ from fsa_evolve.executors import collect, make_executor, parse_workers
 from fsa_evolve.fsa_io import read_fsa_document
 from fsa_evolve.runtime import Plan, load_plan
 from fsa_evolve.swarm import cli as swarm_cli
-from fsa_evolve.tasks import Task, get_task, task_names
+from fsa_evolve.tasks import DEFAULT_TASK, Task, get_task, task_names
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -75,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("evolve", help="evolve an FSA for a task")
-    p.add_argument("--task", default="reach", help="task name (see 'fsa-evolve tasks'); default reach")
+    p.add_argument("--task", default=DEFAULT_TASK, help=f"task name (see 'fsa-evolve tasks'); default {DEFAULT_TASK}")
     p.add_argument("--seed", type=_seed, default=1, help="the one seed that decides the run; default 1")
     p.add_argument("--generations", type=_positive, help="generation cap")
     p.add_argument("--population", type=_positive, help="individuals per generation")

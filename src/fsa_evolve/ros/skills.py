@@ -36,7 +36,7 @@ from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
 from fsa_evolve.runtime import PREFIX
-from fsa_evolve.tasks import get_task
+from fsa_evolve.tasks import DEFAULT_TASK, get_task
 
 SERVE_STREAM = Stream.SKILL_SERVER
 BACKENDS = ("symbolic", "drake", "pr2")
@@ -50,7 +50,7 @@ def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
 
 class SkillServer:
     def __init__(self, get_param: Callable[..., Any]) -> None:
-        self.task = get_task(str(get_param("~task", "reach")))
+        self.task = get_task(str(get_param("~task", DEFAULT_TASK)))
         self.backend = str(get_param("~backend", "symbolic"))
         if self.backend not in BACKENDS:
             raise InputError("~backend", f"{self.backend!r} is not one of {', '.join(BACKENDS)}")

@@ -60,6 +60,7 @@ _FACTORIES: dict[str, Callable[[], Task]] = {
     "stack": partial(_stack, True, False), "stack_flat": partial(_stack, False, False),
     "stack_approach": partial(_stack, True, True), "stack_approach_flat": partial(_stack, False, True)}
 _CACHE: dict[str, Task] = {}
+DEFAULT_TASK = "reach"  # of evolve, the skill server, make evolve and the launch files
 
 
 def task_names() -> tuple[str, ...]:
