@@ -18,9 +18,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatus
 
 from fsa_evolve.msg import ExecutiveStatus, FsaStructure, FsaTransition, RunFsaAction, RunFsaGoal, SkillActionGoal
-
-SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp", "place",
-          "open_gripper")
+from fsa_evolve.tasks.manipulation import SKILLS
 
 
 def main():
