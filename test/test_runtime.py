@@ -167,3 +167,11 @@ def test_validate_runs_an_fsa_state_in_drake_as_the_file_runs_alone(tmp_path: Pa
     assert nested["mean_steps"] == 1.0 and alone["mean_steps"] > 1.0
     assert [t["drake"] for t in nested["per_trial"]] == [t["drake"] for t in alone["per_trial"]]
     assert [t["symbolic"] for t in nested["per_trial"]] == [t["symbolic"] for t in alone["per_trial"]]
+
+
+def test_the_documents_state_the_runtime_bounds() -> None:
+    readme = (ROOT / "README.md").read_text()
+    design = (ROOT / "docs" / "design.md").read_text()
+    assert (MAX_DEPTH, SUB_BUDGET) == (8, 30)
+    assert "up to 8 files deep" in readme and "a budget of its own, 30 steps" in readme
+    assert "(`SUB_BUDGET`, 30 steps)" in design and "`MAX_DEPTH` (8)" in design
