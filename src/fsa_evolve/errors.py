@@ -1,9 +1,31 @@
-"""Errors that reach a user as one line: what was wrong, where, and what would do."""
+"""Errors that reach a user as one line: what was wrong, where, and what would do.
+
+Every error of the package pickles whole (its message and its fields), whatever its
+constructor takes, so one raised in a pool or Dask worker arrives in the main process as the
+same error and the same one line.
+"""
 
 from __future__ import annotations
 
+from typing import Any
 
-class FsaEvolveError(Exception):
+
+def _rebuild(cls: type[BaseException], args: tuple, state: dict[str, Any]) -> BaseException:
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(state)
+    return error
+
+
+class PicklableError:
+    """Mixin for exceptions: pickle the message and the fields, not the constructor's arguments
+    (the default, which fails for a constructor whose parameters are not ``self.args``)."""
+
+    def __reduce__(self) -> tuple:
+        return _rebuild, (type(self), self.args, dict(self.__dict__))  # type: ignore[attr-defined]
+
+
+class FsaEvolveError(PicklableError, Exception):
     """Base of every error the command line turns into a one-line message (exit 2)."""
 
 

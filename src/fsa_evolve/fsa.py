@@ -10,13 +10,14 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+from fsa_evolve.errors import PicklableError
 from fsa_evolve.skills import Blackboard, Outcome, SkillSpec
 
 TIMEOUT: Outcome = "timeout"
 DEFAULT_OUTCOMES: tuple[Outcome, ...] = ("succeeded", "failed")
 
 
-class FsaError(ValueError):
+class FsaError(PicklableError, ValueError):
     """An FSA is not well formed; ``where`` is the place in it (``states.x.skill``)."""
 
     def __init__(self, where: str, what: str) -> None:
