@@ -205,7 +205,8 @@ def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
 
 def _new_run_dir(task: str, seed: int) -> Path:
     for n in range(1, 10_000):
-        candidate = Path("runs") / f"{task}-s{seed}-{n:03d}"
+        slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
+        candidate = Path("runs") / f"{slug}-s{seed}-{n:03d}"
         if not candidate.exists():
             return candidate
     raise FsaEvolveError("runs/ is full; pass --out")

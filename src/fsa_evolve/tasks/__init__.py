@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import importlib
+import os
+import sys
+from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 from typing import Any, Callable, Mapping
 
@@ -68,9 +71,40 @@ def task_names() -> tuple[str, ...]:
 
 
 def get_task(name: str, *, source: str = "--task") -> Task:
-    """The task called ``name``, built once per process."""
-    if name not in _FACTORIES:
-        raise InputError(source, f"unknown task '{name}'; tasks: {', '.join(task_names())}")
+    """The task called ``name``, built once per process: a built-in name, or a task of one's
+    own as ``package.module:factory`` (a callable returning a ``Task``; the module is imported
+    from the installed packages or the current directory). A task found by its path is named
+    by its path, so worker processes, checkpoints and FSA files find it again the same way."""
     if name not in _CACHE:
-        _CACHE[name] = _FACTORIES[name]()
+        if ":" in name:
+            _CACHE[name] = replace(_import_task(name, source), name=name)
+        elif name in _FACTORIES:
+            _CACHE[name] = _FACTORIES[name]()
+        else:
+            raise InputError(source, f"unknown task '{name}'; tasks: {', '.join(task_names())}, or "
+                             "package.module:factory for a task of your own")
     return _CACHE[name]
+
+
+def _import_task(path: str, source: str) -> Task:
+    module_name, _, attribute = path.partition(":")
+    if not module_name or not attribute or not all(part.isidentifier() for part in module_name.split(".")) \
+            or not all(part.isidentifier() for part in attribute.split(".")):
+        raise InputError(source, f"'{path}' is not package.module:factory")
+    here = os.getcwd()
+    if here not in sys.path:  # as python -m does: a module in the current directory is found
+        sys.path.insert(0, here)
+    try:
+        target: Any = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise InputError(source, f"cannot import '{module_name}' for task '{path}': {exc}") from None
+    for part in attribute.split("."):
+        if not hasattr(target, part):
+            raise InputError(source, f"module '{module_name}' has no '{attribute}'")
+        target = getattr(target, part)
+    if not callable(target):
+        raise InputError(source, f"'{path}' is not callable; it should return a fsa_evolve.tasks.Task")
+    task = target()
+    if not isinstance(task, Task):
+        raise InputError(source, f"'{path}' returned a {type(task).__name__}, not a fsa_evolve.tasks.Task")
+    return task

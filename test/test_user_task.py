@@ -1,0 +1,56 @@
+"""A task of one's own, named by its import path, in every command and on every executor."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import ROOT, assert_one_line_error, cli
+
+TASK = "wave_task:make_task"
+
+
+@pytest.fixture()
+def here(tmp_path: Path) -> Path:
+    """A working directory holding the user's task module, as a user's project would."""
+    shutil.copy(ROOT / "test" / "data" / "wave_task.py", tmp_path / "wave_task.py")
+    return tmp_path
+
+
+def test_a_task_of_ones_own_evolves_the_same_serial_on_a_pool_and_on_dask(here: Path) -> None:
+    cli("evolve", "--task", TASK, "--seed", "3", "--out", "one", cwd=here, check=True)
+    exe = shutil.which("fsa-evolve")  # the console script: the current directory is not on its path
+    done = subprocess.run([exe, "evolve", "--task", TASK, "--seed", "3", "--workers", "2", "--out", "two"], cwd=here,
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert f"evolved an FSA for task '{TASK}'" in done.stdout
+    cli("evolve", "--task", TASK, "--seed", "3", "--workers", "local:2", "--out", "dask", cwd=here, check=True)
+    one, two, dask = ((here / d / "best.yaml").read_text() for d in ("one", "two", "dask"))
+    assert one == two == dask
+    document = yaml.safe_load(one)
+    assert document["task"] == TASK and {s["skill"] for s in document["states"].values()} <= {"look", "wave"}
+    report = json.loads(cli("evaluate", "one/best.yaml", "--trials", "200", "--json", cwd=here, check=True).stdout)
+    assert report["task"] == TASK and report["success_rate"] >= 0.8
+    shown = cli("show", "one/best.yaml", cwd=here, check=True)
+    assert f"task '{TASK}'" in shown.stdout
+
+
+def test_without_out_the_run_directory_is_named_after_the_path(here: Path) -> None:
+    cli("evolve", "--task", TASK, "--generations", "2", cwd=here, check=True)
+    assert [p.name for p in (here / "runs").iterdir()] == ["wave_task_make_task-s1-001"]
+
+
+@pytest.mark.parametrize("task, fragment", [
+    ("no_such_module:make", "--task: cannot import 'no_such_module' for task 'no_such_module:make'"),
+    ("wave_task:nothing", "--task: module 'wave_task' has no 'nothing'"),
+    ("wave_task:NOT_A_TASK", "--task: 'wave_task:NOT_A_TASK' returned a dict, not a fsa_evolve.tasks.Task"),
+    ("wave_task:", "--task: 'wave_task:' is not package.module:factory"),
+    ("nosuch", "--task: unknown task 'nosuch'; tasks: grasp, reach"),
+])
+def test_a_task_path_that_does_not_lead_to_a_task_is_a_one_line_error(here: Path, task: str, fragment: str) -> None:
+    assert_one_line_error(cli("evolve", "--task", task, "--out", "r", cwd=here), fragment)
