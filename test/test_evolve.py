@@ -242,6 +242,11 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
     done = cli("evolve", "--task", "grasp", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
                "--population", "10", "--out", str(tmp_path / "r"), check=True)
     assert "evolved an FSA" in done.stdout
+    # the hint names the launch file's real arguments and an absolute path
+    launch = (root / "launch" / "executive.launch").read_text()
+    assert '<arg name="fsa"/>' in launch and '<arg name="task" default=' in launch
+    assert f"roslaunch fsa_evolve executive.launch fsa:={(tmp_path / 'r' / 'best.yaml').resolve()} task:=grasp" \
+        in done.stdout
 
 
 @pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat", "stack_approach",

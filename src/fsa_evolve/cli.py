@@ -282,7 +282,8 @@ def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, res
     print("next:")
     print(f"  fsa-evolve show {best}             # print it (--png FILE draws it)")
     print(f"  fsa-evolve evaluate {best} --trials 500")
-    print(f"  rosparam load {best} /fsa          # put it on a ROS parameter server")
+    print(f"  roslaunch fsa_evolve executive.launch fsa:={best.resolve()} task:={task.name}"
+          "   # run it on the executive against symbolic skill servers")
 
 
 # --- evaluate, show, tasks --------------------------------------------------------------------
