@@ -54,3 +54,18 @@ def test_without_out_the_run_directory_is_named_after_the_path(here: Path) -> No
 ])
 def test_a_task_path_that_does_not_lead_to_a_task_is_a_one_line_error(here: Path, task: str, fragment: str) -> None:
     assert_one_line_error(cli("evolve", "--task", task, "--out", "r", cwd=here), fragment)
+
+
+def test_show_draws_a_file_whose_task_cannot_be_imported_from_its_own_declarations(here: Path,
+                                                                                     tmp_path_factory) -> None:
+    cli("evolve", "--task", TASK, "--seed", "3", "--generations", "5", "--out", "run", cwd=here, check=True)
+    elsewhere = tmp_path_factory.mktemp("elsewhere")  # no wave_task.py here
+    best = str(here / "run" / "best.yaml")
+    shown = cli("show", best, cwd=elsewhere)
+    assert shown.returncode == 0, shown.stderr
+    assert f"task '{TASK}' (not available here)" in shown.stdout
+    note = shown.stderr.strip().splitlines()
+    assert len(note) == 1 and "cannot import 'wave_task'" in note[0] and "in [0, 1]" in note[0]
+    dot = cli("show", best, "--dot", cwd=elsewhere)
+    assert dot.returncode == 0 and dot.stdout.startswith("digraph")
+    assert_one_line_error(cli("evaluate", best, cwd=elsewhere), "cannot import 'wave_task'")

@@ -27,6 +27,7 @@ from fsa_evolve.evaluation import TrialBatch, spans, summarise
 from fsa_evolve.executors import collect, make_executor, parse_workers
 from fsa_evolve.fsa_io import read_fsa_document
 from fsa_evolve.runtime import Plan, load_plan
+from fsa_evolve.skills import ParamSpec, SkillSpec
 from fsa_evolve.swarm import cli as swarm_cli
 from fsa_evolve.tasks import DEFAULT_TASK, Task, get_task, task_names
 
@@ -320,8 +321,35 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _declared_specs(document: dict) -> dict[str, SkillSpec]:
+    """The skills as an FSA file itself shows them (the outcomes its states bind, as many
+    parameters in [0, 1] as they hold), for drawing a file whose task is not at hand."""
+    specs: dict[str, SkillSpec] = {}
+    states = document.get("states")
+    for body in (states.values() if isinstance(states, dict) else ()):
+        if not isinstance(body, dict) or not isinstance(body.get("skill"), str) or body["skill"] in specs:
+            continue
+        outcomes = tuple(body.get("transitions") or ()) if isinstance(body.get("transitions"), dict) else ()
+        params = body.get("params") if isinstance(body.get("params"), list) else []
+        if outcomes and all(isinstance(o, str) for o in outcomes):
+            specs[body["skill"]] = SkillSpec(body["skill"], outcomes,
+                                             tuple(ParamSpec(f"p{i}", 0.0, 1.0) for i in range(len(params))))
+    return specs
+
+
 def cmd_show(args: argparse.Namespace) -> int:
-    task, plan = _load(args.fsa, args.task)
+    try:
+        task, plan = _load(args.fsa, args.task)
+        about = f"task '{task.name}'"
+    except InputError as exc:
+        document = read_fsa_document(args.fsa)
+        if not (exc.source == "--task" or exc.source == f"{args.fsa}: task") or args.task:
+            raise
+        # The file is well formed but its task cannot be had here: draw it from its own declarations.
+        print(f"fsa-evolve: note: {exc}; parameters are shown as stored, in [0, 1]", file=sys.stderr)
+        plan = load_plan(document, _declared_specs(document), source=args.fsa,
+                         base=Path(args.fsa).resolve().parent)
+        about = f"task '{document.get('task')}' (not available here)"
     fsa, specs = plan.fsa, plan.specs
     if args.dot:
         print(to_dot(fsa, specs), end="")
@@ -330,7 +358,7 @@ def cmd_show(args: argparse.Namespace) -> int:
         out = render(to_dot(fsa, specs, title=Path(args.fsa).name), args.png or args.svg)
         print(f"wrote {out}")
         return 0
-    print(f"{args.fsa}: task '{task.name}', {len(fsa)} states, start {fsa.start}, "
+    print(f"{args.fsa}: {about}, {len(fsa)} states, start {fsa.start}, "
           f"outcomes {', '.join(fsa.outcomes)}")
     for state in fsa.states:
         params = ", ".join(describe_params(state.params, specs[state.skill], limit=4))
