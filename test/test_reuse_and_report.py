@@ -132,7 +132,8 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
     assert shipped["task"] == name
     seed = shipped["provenance"]["seed"]
     out = tmp_path / "again"
-    done = cli("evolve", "--task", name, "--seed", str(seed), "--out", str(out), check=True, timeout=900)
+    done = cli("evolve", "--task", name, "--seed", str(seed), "--workers", "2", "--out", str(out), check=True,
+               timeout=900)  # two workers: the same result, and the suite stays within its time
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
     if name == "reach":  # the lines the README shows of make evolve
