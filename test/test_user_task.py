@@ -69,3 +69,9 @@ def test_show_draws_a_file_whose_task_cannot_be_imported_from_its_own_declaratio
     dot = cli("show", best, "--dot", cwd=elsewhere)
     assert dot.returncode == 0 and dot.stdout.startswith("digraph")
     assert_one_line_error(cli("evaluate", best, cwd=elsewhere), "cannot import 'wave_task'")
+
+
+def test_a_task_module_with_a_syntax_error_is_a_one_line_error_naming_its_file_and_line(here: Path) -> None:
+    (here / "broken_task.py").write_text("def make_task(:\n    pass\n")
+    assert_one_line_error(cli("evolve", "--task", "broken_task:make_task", "--out", "r", cwd=here),
+                          f"{here / 'broken_task.py'}: line 1: ", "(in the module of task 'broken_task:make_task')")

@@ -205,8 +205,8 @@ def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
 
 
 def _new_run_dir(task: str, seed: int) -> Path:
+    slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
     for n in range(1, 10_000):
-        slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
         candidate = Path("runs") / f"{slug}-s{seed}-{n:03d}"
         if not candidate.exists():
             return candidate
@@ -290,15 +290,24 @@ def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, res
 # --- evaluate, show, tasks --------------------------------------------------------------------
 
 
+def _task_of(document: dict, path: str, task_name: str | None) -> Task:
+    """The task ``--task`` names, else the one the FSA file records."""
+    name = task_name or document.get("task")
+    if not isinstance(name, str):
+        raise InputError(path, "the file names no task; pass --task", "task")
+    return get_task(name, source="--task" if task_name else f"{path}: task")
+
+
+def _plan(document: dict, path: str, specs: dict[str, SkillSpec]) -> Plan:
+    return load_plan(document, specs, source=path, base=Path(path).resolve().parent)
+
+
 def _load(path: str, task_name: str | None) -> tuple[Task, Plan]:
     """The file's task and plan: its FSA checked against every skill of the task's world, with
     the files its ``fsa:`` states run."""
     document = read_fsa_document(path)
-    name = task_name or document.get("task")
-    if not isinstance(name, str):
-        raise InputError(path, "the file names no task; pass --task", "task")
-    task = get_task(name, source="--task" if task_name else f"{path}: task")
-    return task, load_plan(document, task.all_skills.specs, source=path, base=Path(path).resolve().parent)
+    task = _task_of(document, path, task_name)
+    return task, _plan(document, path, task.all_skills.specs)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
@@ -338,18 +347,18 @@ def _declared_specs(document: dict) -> dict[str, SkillSpec]:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    document = read_fsa_document(args.fsa)
     try:
-        task, plan = _load(args.fsa, args.task)
-        about = f"task '{task.name}'"
+        task = _task_of(document, args.fsa, args.task)
     except InputError as exc:
-        document = read_fsa_document(args.fsa)
-        if not (exc.source == "--task" or exc.source == f"{args.fsa}: task") or args.task:
+        if args.task or not isinstance(document.get("task"), str):
             raise
-        # The file is well formed but its task cannot be had here: draw it from its own declarations.
+        # The file's own task cannot be had here: draw the file from its own declarations.
         print(f"fsa-evolve: note: {exc}; parameters are shown as stored, in [0, 1]", file=sys.stderr)
-        plan = load_plan(document, _declared_specs(document), source=args.fsa,
-                         base=Path(args.fsa).resolve().parent)
-        about = f"task '{document.get('task')}' (not available here)"
+        plan, about = _plan(document, args.fsa, _declared_specs(document)), \
+            f"task '{document['task']}' (not available here)"
+    else:
+        plan, about = _plan(document, args.fsa, task.all_skills.specs), f"task '{task.name}'"
     fsa, specs = plan.fsa, plan.specs
     if args.dot:
         print(to_dot(fsa, specs), end="")

@@ -308,8 +308,9 @@ def fsa_skill(name: str, library: SkillLibrary, *, base: Path | None = None) -> 
     if not name.startswith(PREFIX):
         raise ValueError(f"{name!r} is not an FSA skill name (they start with '{PREFIX}')")
     path = resolve(name, base)
-    plan = read_plan(path, library.specs)
+    document, key = read_fsa_document(path), path.resolve()
+    plan = _load(document, library.specs, str(path), key.parent, (key,), 1, {})
     spec = SkillSpec(name, (*plan.fsa.outcomes, TIMEOUT),
                      doc=f"run the evolved FSA {path.name} ({len(plan.fsa)} states, task "
-                         f"'{read_fsa_document(path).get('task')}') to its end")
+                         f"'{document.get('task')}') to its end")
     return Skill(spec, FsaCall(compile_plan(plan, library_call(library)), library))

@@ -98,6 +98,9 @@ def _import_task(path: str, source: str) -> Task:
         target: Any = importlib.import_module(module_name)
     except ImportError as exc:
         raise InputError(source, f"cannot import '{module_name}' for task '{path}': {exc}") from None
+    except SyntaxError as exc:  # the user's module itself: name its file and line
+        raise InputError(str(exc.filename), f"{exc.msg} (in the module of task '{path}')",
+                         f"line {exc.lineno}") from None
     for part in attribute.split("."):
         if not hasattr(target, part):
             raise InputError(source, f"module '{module_name}' has no '{attribute}'")
