@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -75,3 +76,33 @@ def test_a_task_module_with_a_syntax_error_is_a_one_line_error_naming_its_file_a
     (here / "broken_task.py").write_text("def make_task(:\n    pass\n")
     assert_one_line_error(cli("evolve", "--task", "broken_task:make_task", "--out", "r", cwd=here),
                           f"{here / 'broken_task.py'}: line 1: ", "(in the module of task 'broken_task:make_task')")
+
+
+def test_a_task_object_built_in_a_script_evolves_the_same_serial_on_a_pool_and_on_dask(tmp_path: Path) -> None:
+    """The plain Python API: a Task whose functions are closures in a script's ``__main__``
+    (no worker could import it by name) is carried to pool and Dask workers by value."""
+    script = ROOT / "test" / "data" / "api_script.py"
+    outputs = {}
+    for workers in ("1", "2", "local:2"):
+        out = tmp_path / workers.replace(":", "_")
+        done = subprocess.run([sys.executable, str(script), workers, str(out)], cwd=tmp_path, capture_output=True,
+                              text=True, timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+        outputs[workers] = (json.loads(done.stdout.splitlines()[-1]), (out / "best.yaml").read_text())
+    (one, one_file), (two, two_file), (dask, dask_file) = outputs.values()
+    assert one == two == dask and one_file == two_file == dask_file
+    assert yaml.safe_load(one_file)["task"] == "lamp"
+    assert one["evaluation"]["trials"] == 60 and len(one["history"]) >= 1
+    assert {p.name for p in (tmp_path / "1").iterdir()} >= {"best.yaml", "run.json", "stats.jsonl", "summary.json",
+                                                              "checkpoint.json", "fitness.png"}
+
+
+def test_the_api_refuses_to_overwrite_a_run_and_checks_its_settings(tmp_path: Path) -> None:
+    from fsa_evolve.api import InputError, evolve, get_task
+
+    task = get_task("grasp")
+    evolve(task, seed=1, config={"generations": 1, "population": 4, "trials": 1}, out=tmp_path / "run")
+    with pytest.raises(InputError, match="already holds a run; give another out"):
+        evolve(task, seed=1, config={"generations": 1}, out=tmp_path / "run")
+    with pytest.raises(InputError, match="config: population"):
+        evolve(task, config={"population": 0})

@@ -140,7 +140,7 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
         batch = TrialBatch(task.name, fsa, seed, budget)
         run["symbolic"] = summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
         if drake_trials:
-            run["validation"] = validate(task.name, fsa, trials=drake_trials, seed=seed, budget=budget,
+            run["validation"] = validate(task, fsa, trials=drake_trials, seed=seed, budget=budget,
                                          executor=executor)
         run["fsa"], run["specs"] = fsa, task.library.specs
         by_task[task.name].append(run)

@@ -16,12 +16,12 @@ import time
 from pathlib import Path
 from typing import NoReturn, Sequence
 
-from fsa_evolve import __version__
+from fsa_evolve import __version__, rundir
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.checkpoint import load_checkpoint
 from fsa_evolve.config import EvolutionConfig, load_config_file, make_config
 from fsa_evolve.draw import describe_params, render, to_dot
-from fsa_evolve.engine import Engine, RunResult
+from fsa_evolve.engine import Engine
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.evaluation import TrialBatch, spans, summarise
 from fsa_evolve.executors import collect, make_executor, parse_workers
@@ -204,41 +204,17 @@ def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
     return config
 
 
-def _new_run_dir(task: str, seed: int) -> Path:
-    slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
-    for n in range(1, 10_000):
-        candidate = Path("runs") / f"{slug}-s{seed}-{n:03d}"
-        if not candidate.exists():
-            return candidate
-    raise FsaEvolveError("runs/ is full; pass --out")
-
-
 def cmd_evolve(args: argparse.Namespace) -> int:
     task = get_task(args.task)
     config = resolve_config(task, args)
     if args.resume and not args.out:
         raise InputError("--resume", "name the run directory to continue with --out")
-    out = Path(args.out) if args.out else _new_run_dir(task.name, args.seed)
-    checkpoint = out / "checkpoint.json"
-    if args.resume and not checkpoint.exists():
-        raise InputError(str(out), "no checkpoint.json here to resume from")
-    if not args.resume and (checkpoint.exists() or (out / "best.yaml").exists()):
-        raise InputError(str(out), "already holds a run; pass --resume to continue it, or another --out")
-    out.mkdir(parents=True, exist_ok=True)
-
-    from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ProgressReporter, \
-        StatisticsReporter
-
+    out = Path(args.out) if args.out else rundir.new_run_dir(task.name, args.seed)
+    checkpoint = rundir.prepare(out, resume=args.resume)
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         engine = Engine(task, config, seed=args.seed, executor=executor)
         state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
-        write_atomic(out / "run.json", json.dumps(engine.identity, indent=2) + "\n")
-        engine.reporters = [
-            ProgressReporter(config.generations),
-            StatisticsReporter(out / "stats.jsonl"),
-            BestFsaReporter(out / "best.yaml", task=task.name, seed=args.seed),
-            CheckpointReporter(checkpoint, engine.identity),
-        ]
+        rundir.attach(engine, out, progress=True)
         if args.ros:
             from fsa_evolve.ros.status import RosStatusReporter
 
@@ -252,25 +228,8 @@ def cmd_evolve(args: argparse.Namespace) -> int:
                   f"same arguments and --out {out} --resume", file=sys.stderr)
             return EXIT_INTERRUPTED
         seconds = time.perf_counter() - started
-    _finish_run(out, task, result, seconds, resumed=args.resume)
-    return 0
-
-
-def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool) -> None:
-    from fsa_evolve.plots import plot_fitness
-
-    pictures = [plot_fitness(result.history, out / "fitness.png", title=f"task {task.name}")]
-    try:
-        pictures.append(render(to_dot(result.best, task.library.specs, title="best FSA"), out / "best.png"))
-    except FsaEvolveError as exc:
-        print(f"fsa-evolve: note: no drawing of the FSA: {exc}", file=sys.stderr)
-    c = result.confirmation
-    summary = {
-        "task": task.name, "generations": result.generations, "evaluations": result.evaluations,
-        "stop_reason": result.stop_reason, "best_fitness": result.best_fitness,
-        "states": len(result.best), "confirmation": c, "seconds": seconds, "resumed": resumed,
-    }
-    write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    summary, pictures = rundir.finish(out, task, result, seconds, resumed=args.resume)
+    c = summary["confirmation"]
     low, high = c["success_rate_ci95"]
     best = out / "best.yaml"
     print(f"evolved an FSA for task '{task.name}': {result.generations} generations "
@@ -285,6 +244,7 @@ def _finish_run(out: Path, task: Task, result: RunResult, seconds: float, *, res
     print(f"  fsa-evolve evaluate {best} --trials 500")
     print(f"  roslaunch fsa_evolve executive.launch fsa:={best.resolve()} task:={task.name}"
           "   # run it on the executive against symbolic skill servers")
+    return 0
 
 
 # --- evaluate, show, tasks --------------------------------------------------------------------
@@ -446,7 +406,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         def progress(done: int, total: int) -> None:
             bar.update(done - bar.n)
 
-        report = validate(task.name, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
+        report = validate(task, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
                           record=args.record, record_trials=args.record_trials, progress=progress,
                           odds=args.odds)
     report = {"fsa": args.fsa, "backend": "drake", **report}

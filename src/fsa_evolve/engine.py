@@ -22,7 +22,7 @@ from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import from_data, genome_to_fsa, random_genome, to_data
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.operators import CROSSOVERS, MUTATIONS, SELECTIONS
-from fsa_evolve.tasks import Task, get_task
+from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
 
 CONFIRM_TRIALS = 100  # fresh scenarios on which a candidate champion is re-tested
 FINALISTS = 5  # best-so-far and the last generation's leaders, re-tested at the end
@@ -65,13 +65,13 @@ class Job:
 class Breeder:
     """``Job -> (child genome data, its Score)``; runs in workers."""
 
-    task: str
+    task: TaskRef
     seed: int
     config: EvolutionConfig
 
     def __call__(self, job: Job) -> tuple[GenomeData, Score]:
         config = self.config
-        task = get_task(self.task)
+        task = as_task(self.task)
         specs = task.library.specs
         rng = make_rng(self.seed, Stream.VARIATION, job.generation, job.index)
         if not job.parents:
@@ -107,7 +107,8 @@ class Engine:
         self.executor = executor
         self.reporters = list(reporters)
         self.specs = task.library.specs
-        self.breeder = Breeder(task.name, seed, config)
+        self.ref = task_ref(task)  # how jobs name the task: by name, or the task itself
+        self.breeder = Breeder(self.ref, seed, config)
 
     @property
     def identity(self) -> dict[str, Any]:
@@ -212,7 +213,7 @@ class Engine:
         return new
 
     def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...]) -> dict[str, Any]:
-        batch = TrialBatch(self.task.name, fsa, self.seed, self.config.budget, key)
+        batch = TrialBatch(self.ref, fsa, self.seed, self.config.budget, key)
         parts = self.executor.map(batch, spans(trials, self.executor.workers))
         return summarise(collect(parts))
 

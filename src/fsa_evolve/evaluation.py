@@ -19,7 +19,8 @@ import numpy as np
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.runtime import Machine, Plan, compile_fsa
 from fsa_evolve.streams import Stream, make_rng
-from fsa_evolve.tasks import get_task
+from fsa_evolve.tasks import Task, TaskRef, as_task
+
 
 @dataclass(frozen=True)
 class Trial:
@@ -29,8 +30,7 @@ class Trial:
     steps: int
 
 
-def run_trial(task_name: str, compiled: Machine, rng: np.random.Generator, budget: int) -> Trial:
-    task = get_task(task_name)
+def run_trial(task: Task, compiled: Machine, rng: np.random.Generator, budget: int) -> Trial:
     world = task.make_world(rng)
     episode = compiled.run(world, rng=rng, budget=budget, record=False)
     fitness, success = task.score(world, episode)
@@ -49,18 +49,19 @@ class Evaluation(NamedTuple):
 class GenerationEvaluator:
     """``(fsa, generation) -> Evaluation`` over ``trials`` scenarios."""
 
-    task: str
+    task: TaskRef
     seed: int
     trials: int
     budget: int
 
     def __call__(self, item: tuple[SkillFsa, int]) -> Evaluation:
         fsa, generation = item
-        compiled = compile_fsa(fsa, get_task(self.task).library)
+        task = as_task(self.task)
+        compiled = compile_fsa(fsa, task.library)
         total = 0.0
         successes = steps = 0
         for k in range(self.trials):
-            trial = run_trial(self.task, compiled, make_rng(self.seed, Stream.EVOLVE, generation, k),
+            trial = run_trial(task, compiled, make_rng(self.seed, Stream.EVOLVE, generation, k),
                               self.budget)
             total += trial.fitness
             successes += trial.success
@@ -73,7 +74,7 @@ class TrialBatch:
     """Trials ``first .. first + count - 1`` of one FSA (or plan: a file's FSA with the files its
     ``fsa:`` states run) on the seed stream ``key``."""
 
-    task: str
+    task: TaskRef
     fsa: SkillFsa | Plan
     seed: int
     budget: int
@@ -81,8 +82,9 @@ class TrialBatch:
 
     def __call__(self, span: tuple[int, int]) -> list[Trial]:
         first, count = span
-        compiled = compile_fsa(self.fsa, get_task(self.task).all_skills)
-        return [run_trial(self.task, compiled, make_rng(self.seed, *self.key, k), self.budget)
+        task = as_task(self.task)
+        compiled = compile_fsa(self.fsa, task.all_skills)
+        return [run_trial(task, compiled, make_rng(self.seed, *self.key, k), self.budget)
                 for k in range(first, first + count)]
 
 

@@ -1,6 +1,8 @@
 """Executors: the one ``map`` through which every evaluation passes (serial, process pool, Dask).
 
-``map(fn, items)`` returns results in the order of ``items``; ``fn`` and items must pickle.
+``map(fn, items)`` returns results in the order of ``items``; items must pickle, and ``fn``
+is sent with cloudpickle, so a job may carry a task built in a script or a notebook (its
+functions go by value).
 Every job carries its own seed stream, fixed before dispatch, so which worker runs it (or
 runs it again after another worker died) never changes a result. The pool starts workers with
 ``forkserver`` (no fork of a threaded parent), so a script of your own that makes one needs
@@ -10,6 +12,7 @@ the ``if __name__ == "__main__":`` guard; the ``fsa-evolve`` command has it.
 from __future__ import annotations
 
 import concurrent.futures
+import functools
 import multiprocessing
 import signal
 from typing import Callable, Iterable, Protocol, Sequence, TypeVar
@@ -62,7 +65,7 @@ class ProcessPoolExecutor:
 
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
         chunks = max(1, len(items) // (self.workers * 4))
-        return list(self._pool.map(fn, items, chunksize=chunks))
+        return list(self._pool.map(_ByValue(fn), items, chunksize=chunks))
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -72,6 +75,30 @@ class ProcessPoolExecutor:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+class _ByValue:
+    """``fn``, pickled with cloudpickle (as Dask does): what plain pickle refuses, such as a
+    task whose functions were defined in ``__main__``, reaches the pool's workers too."""
+
+    def __init__(self, fn: Callable) -> None:
+        self.fn = fn
+
+    def __reduce__(self) -> tuple:
+        import cloudpickle
+
+        return _unpickled, (cloudpickle.dumps(self.fn),)
+
+    def __call__(self, item: object) -> object:
+        return self.fn(item)
+
+
+@functools.lru_cache(maxsize=4)
+def _unpickled(blob: bytes) -> "_ByValue":
+    """One object per distinct job function in each worker, however many chunks carry it."""
+    import cloudpickle
+
+    return _ByValue(cloudpickle.loads(blob))
 
 
 class DaskExecutor:

@@ -23,7 +23,7 @@ from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.fsa import Episode, SkillFsa
 from fsa_evolve.runtime import Plan, compile_fsa
 from fsa_evolve.skills import Skill, SkillLibrary
-from fsa_evolve.tasks import Task, get_task
+from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
 from fsa_evolve.tasks.manipulation import SymbolicWorld, WorldFactory
 
 
@@ -48,7 +48,7 @@ def _episode(world: Any, episode: Episode, score: tuple[float, bool]) -> dict[st
 class ValidationTrial:
     """One scenario, run symbolically and in Drake. Picklable, for process pools."""
 
-    task: str
+    task: TaskRef
     fsa: SkillFsa | Plan  # a plan: a file's FSA with the files its fsa: states run
     seed: int
     budget: int
@@ -57,7 +57,7 @@ class ValidationTrial:
 
     def __call__(self, k: int) -> dict[str, Any]:
         started = time.perf_counter()
-        task = get_task(self.task)
+        task = as_task(self.task)
         make = factory(task)
         scenario = make.make_scenario(make_rng(self.seed, Stream.VALIDATE, k, 0))
         symbolic = SymbolicWorld(scenario, make.config, make.rmap)
@@ -78,22 +78,23 @@ class ValidationTrial:
 ODDS = ("symbolic", "none")
 
 
-def validate(task_name: str, fsa: SkillFsa | Plan, *, trials: int, seed: int, budget: int, executor: Executor,
+def validate(task: TaskRef, fsa: SkillFsa | Plan, *, trials: int, seed: int, budget: int, executor: Executor,
              record: str | Path | None = None, record_trials: int = 1,
              progress: Callable[[int, int], None] | None = None, odds: str = "symbolic") -> dict[str, Any]:
     """Run ``trials`` scenarios on both backends; return the report (see ``summarise_validation``).
     ``odds``: "symbolic" (Drake skills first draw the symbolic world's odds) or "none"."""
     if odds not in ODDS:
         raise InputError("--odds", f"{odds!r} is not one of {', '.join(ODDS)}")
-    task = get_task(task_name)
+    task = as_task(task)
     factory(task)
+    ref = task_ref(task)
     started = time.perf_counter()
     results: list[dict[str, Any]] = []
     if record is not None:  # the recorded trials run here, first; the rest go to the pool
-        recorder = ValidationTrial(task_name, fsa, seed, budget, str(record), odds)
+        recorder = ValidationTrial(ref, fsa, seed, budget, str(record), odds)
         for k in range(min(record_trials, trials)):
             results.append(recorder(k))
-    job = ValidationTrial(task_name, fsa, seed, budget, odds=odds)
+    job = ValidationTrial(ref, fsa, seed, budget, odds=odds)
     rest = list(range(len(results), trials))
     batch = max(1, 2 * executor.workers)
     for first in range(0, len(rest), batch):  # batches, so a progress bar can move
@@ -101,7 +102,7 @@ def validate(task_name: str, fsa: SkillFsa | Plan, *, trials: int, seed: int, bu
         if progress is not None:
             progress(len(results), trials)
     report = summarise_validation(results)
-    report.update(task=task_name, seed=seed, budget=budget, odds=odds, workers=executor.workers,
+    report.update(task=task.name, seed=seed, budget=budget, odds=odds, workers=executor.workers,
                   wall_seconds=round(time.perf_counter() - started, 2))
     return report
 

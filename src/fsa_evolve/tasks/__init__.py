@@ -7,7 +7,7 @@ import os
 import sys
 from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Union
 
 import numpy as np
 
@@ -70,14 +70,14 @@ def task_names() -> tuple[str, ...]:
     return tuple(_FACTORIES)
 
 
-def get_task(name: str, *, source: str = "--task") -> Task:
+def get_task(name: str, *, source: str = "--task", where: str | None = None) -> Task:
     """The task called ``name``, built once per process: a built-in name, or a task of one's
     own as ``package.module:factory`` (a callable returning a ``Task``; the module is imported
-    from the installed packages or the current directory). A task found by its path is named
+    from the installed packages or the directory ``where``, default the current one). A task found by its path is named
     by its path, so worker processes, checkpoints and FSA files find it again the same way."""
     if name not in _CACHE:
         if ":" in name:
-            _CACHE[name] = replace(_import_task(name, source), name=name)
+            _CACHE[name] = replace(_import_task(name, source, where or os.getcwd()), name=name)
         elif name in _FACTORIES:
             _CACHE[name] = _FACTORIES[name]()
         else:
@@ -86,12 +86,31 @@ def get_task(name: str, *, source: str = "--task") -> Task:
     return _CACHE[name]
 
 
-def _import_task(path: str, source: str) -> Task:
+TaskRef = Union[str, Task]  # how a job names its task: a name get_task knows, or the task itself
+
+
+def task_ref(task: Task) -> TaskRef:
+    """How jobs sent to workers name ``task``: its name when ``get_task`` gives this very task
+    (a built-in, or one found by its import path), else the task itself, which executors
+    ship by value (a task built in a script, a notebook or a test)."""
+    try:
+        if _CACHE.get(task.name) is task or get_task(task.name) is task:
+            return task.name
+    except InputError:
+        pass
+    return task
+
+
+def as_task(ref: TaskRef) -> Task:
+    """The task a job names (see ``task_ref``)."""
+    return ref if isinstance(ref, Task) else get_task(ref)
+
+
+def _import_task(path: str, source: str, here: str) -> Task:
     module_name, _, attribute = path.partition(":")
     if not module_name or not attribute or not all(part.isidentifier() for part in module_name.split(".")) \
             or not all(part.isidentifier() for part in attribute.split(".")):
         raise InputError(source, f"'{path}' is not package.module:factory")
-    here = os.getcwd()
     if here not in sys.path:  # as python -m does: a module in the current directory is found
         sys.path.insert(0, here)
     try:

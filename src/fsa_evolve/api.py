@@ -1,0 +1,146 @@
+"""The public API: what a package of one's own imports to declare skills, build a task, and
+evolve, evaluate, draw and run FSAs of it. These names are kept stable; the rest of
+``fsa_evolve`` is the implementation and may change. ``fsa_evolve.ros.serve_skills`` serves
+a task's skills to the executive.
+
+    from fsa_evolve.api import ParamSpec, Skill, SkillLibrary, SkillSpec, Task, evolve
+
+    task = Task("door", "open a door", SkillLibrary.of([...]), make_world, score)
+    result = evolve(task, seed=1, workers=2, out="runs/door")   # a run directory, as the CLI writes
+
+Every function takes the task as a ``Task`` or as a name ``get_task`` knows (a built-in, or
+``package.module:factory``). A ``Task`` object works with every executor: jobs name a task
+``get_task`` can find again by its name, and carry any other by value (cloudpickle), so a
+task built in a script evolves on a process pool or a Dask cluster with the result of the
+serial run. A script that uses a pool needs the ``if __name__ == "__main__":`` guard.
+
+Skill functions are ``run(values, world, blackboard, rng) -> outcome``: ``values`` are the
+state's parameters in the skill's units (``ParamSpec.lo .. hi``), ``world`` what
+``Task.make_world(rng)`` made, ``blackboard`` a dict the states share, ``rng`` the episode's
+numpy Generator (the only source of randomness, so a seed decides everything). ``score(world,
+episode) -> (fitness, success)`` is minimised: 0 is a clean success.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from fsa_evolve import rundir
+from fsa_evolve.config import EvolutionConfig, make_config
+from fsa_evolve.engine import Engine, Reporter, RunResult
+from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
+from fsa_evolve.evaluation import TrialBatch, spans, summarise
+from fsa_evolve.executors import collect, make_executor
+from fsa_evolve.fsa import DEFAULT_OUTCOMES, TIMEOUT, Episode, SkillFsa, State
+from fsa_evolve.fsa_io import dump_fsa, save_fsa
+from fsa_evolve.runtime import Plan, read_plan
+from fsa_evolve.runtime import run_fsa as _run_fsa
+from fsa_evolve.skills import Blackboard, ParamSpec, Skill, SkillFunction, SkillLibrary, SkillSpec
+from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.tasks import Task, TaskRef, as_task, get_task, task_ref
+
+__all__ = [
+    # declaring skills and tasks
+    "ParamSpec", "SkillSpec", "Skill", "SkillFunction", "SkillLibrary", "Blackboard", "Task", "Episode",
+    "DEFAULT_OUTCOMES", "TIMEOUT", "get_task",
+    # FSAs and their files
+    "SkillFsa", "State", "Plan", "load", "save_fsa", "dump_fsa",
+    # evolving, evaluating, drawing, running
+    "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate", "draw", "run",
+    # errors
+    "FsaEvolveError", "InputError", "SkillError",
+]
+
+
+def _config(task: Task, config: EvolutionConfig | Mapping[str, Any] | None) -> EvolutionConfig:
+    """The task's defaults, then ``config`` (an EvolutionConfig is taken whole)."""
+    if isinstance(config, EvolutionConfig):
+        return config
+    base = make_config(task.defaults, source=f"task '{task.name}' defaults")
+    return make_config(config or {}, source="config", base=base)
+
+
+def evolve(task: TaskRef, *, seed: int = 1, config: EvolutionConfig | Mapping[str, Any] | None = None,
+           workers: int | str = 1, scheduler: str | None = None, out: str | Path | None = None,
+           progress: bool = False, reporters: Sequence[Reporter] = ()) -> RunResult:
+    """Evolve an FSA for ``task``; the same seed gives the same result on any ``workers``.
+
+    ``config``: settings over the task's defaults (a mapping of EvolutionConfig fields, checked
+    as a config file is), or a whole EvolutionConfig. ``workers``: 1 (serial), N (a process
+    pool), ``"local:N"`` (a Dask LocalCluster); ``scheduler``: an existing Dask cluster.
+    ``out``: a new run directory, written as ``fsa-evolve evolve --out`` writes one (its
+    ``best.yaml`` is the champion's file). ``progress``: a progress bar on stderr.
+    """
+    task = as_task(task)
+    settings = _config(task, config)
+    target = None if out is None else Path(out)
+    if target is not None:
+        rundir.prepare(target, resume=False, hint="give another out")
+    with make_executor(workers, scheduler) as executor:
+        engine = Engine(task, settings, seed=seed, executor=executor, reporters=reporters)
+        if target is not None:
+            rundir.attach(engine, target, progress=progress)
+        elif progress:
+            from fsa_evolve.reporters import ProgressReporter
+
+            engine.reporters.insert(0, ProgressReporter(settings.generations))
+        started = time.perf_counter()
+        result = engine.run()
+        seconds = time.perf_counter() - started
+    if target is not None:
+        rundir.finish(target, task, result, seconds, resumed=False)
+    return result
+
+
+def load(path: str | Path, task: TaskRef | None = None) -> Plan:
+    """An FSA file checked against the skills of ``task`` (default: the task the file names),
+    with the files its ``fsa:`` states run. ``Plan.fsa`` is the file's FSA."""
+    from fsa_evolve.fsa_io import read_fsa_document
+
+    if task is None:
+        name = read_fsa_document(path).get("task")
+        if not isinstance(name, str):
+            raise InputError(str(path), "the file names no task; pass one", "task")
+        task = get_task(name, source=f"{path}: task")
+    return read_plan(path, as_task(task).all_skills.specs)
+
+
+def _fsa(fsa: SkillFsa | Plan | str | Path, task: Task) -> SkillFsa | Plan:
+    return load(fsa, task) if isinstance(fsa, (str, Path)) else fsa
+
+
+def evaluate(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, trials: int = 200, seed: int = 1,
+             budget: int | None = None, workers: int | str = 1, scheduler: str | None = None) -> dict[str, Any]:
+    """``fsa`` (an FSA, a plan or a file) on ``trials`` fresh scenarios of ``task``: trials,
+    successes, success_rate, success_rate_ci95 (Wilson), mean_fitness, mean_steps, outcomes;
+    the numbers ``fsa-evolve evaluate`` prints for the same seed."""
+    task = as_task(task)
+    budget = budget or _config(task, None).budget
+    batch = TrialBatch(task_ref(task), _fsa(fsa, task), seed, budget)
+    with make_executor(workers, scheduler) as executor:
+        return summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
+
+
+def run(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, seed: int = 1, budget: int | None = None,
+        world: Any = None) -> tuple[Any, Episode]:
+    """One episode of ``fsa`` in a world of ``task`` (``world``, or a new one drawn with ``seed``):
+    the world afterwards and the Episode (outcome, steps, trace, blackboard). With the same
+    seed it is the first scenario of ``evaluate``."""
+    task = as_task(task)
+    rng = make_rng(seed, Stream.EVALUATE, 0)
+    world = task.make_world(rng) if world is None else world
+    episode = _run_fsa(_fsa(fsa, task), task.all_skills, world, rng=rng, budget=budget or _config(task, None).budget)
+    return world, episode
+
+
+def draw(fsa: SkillFsa | Plan | str | Path, task: TaskRef, path: str | Path, *, title: str = "") -> Path:
+    """A picture of ``fsa`` (PNG, or SVG by the suffix), parameters in their units; needs Graphviz."""
+    from fsa_evolve.draw import render, to_dot
+
+    task = as_task(task)
+    loaded = _fsa(fsa, task)
+    plain = loaded.fsa if isinstance(loaded, Plan) else loaded
+    return render(to_dot(plain, task.all_skills.specs, title=title), path)
+

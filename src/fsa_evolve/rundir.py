@@ -1,0 +1,72 @@
+"""A run directory: what one evolution writes, for ``fsa-evolve evolve`` and ``fsa_evolve.api.evolve``.
+
+``run.json`` (task, seed, full config), ``stats.jsonl`` (one line per generation),
+``checkpoint.json`` (every generation, atomically), ``best.yaml`` (the best so far, then the
+confirmed champion), and at the end ``summary.json``, ``fitness.png`` and ``best.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.engine import Engine, RunResult
+from fsa_evolve.errors import FsaEvolveError, InputError
+from fsa_evolve.tasks import Task
+
+
+def new_run_dir(task: str, seed: int, parent: Path = Path("runs")) -> Path:
+    """The first free ``runs/<task>-s<seed>-NNN``; a task path becomes its slug."""
+    slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
+    for n in range(1, 10_000):
+        candidate = parent / f"{slug}-s{seed}-{n:03d}"
+        if not candidate.exists():
+            return candidate
+    raise FsaEvolveError(f"{parent}/ is full; name a run directory")
+
+
+def prepare(out: Path, *, resume: bool, hint: str = "pass --resume to continue it, or another --out") -> Path:
+    """``out`` made ready: a new run never overwrites an old one; a resumed one has its checkpoint."""
+    checkpoint = out / "checkpoint.json"
+    if resume and not checkpoint.exists():
+        raise InputError(str(out), "no checkpoint.json here to resume from")
+    if not resume and (checkpoint.exists() or (out / "best.yaml").exists()):
+        raise InputError(str(out), f"already holds a run; {hint}")
+    out.mkdir(parents=True, exist_ok=True)
+    return checkpoint
+
+
+def attach(engine: Engine, out: Path, *, progress: bool) -> None:
+    """The reporters that write ``out`` (and a progress bar), added to the engine's, and ``run.json``."""
+    from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ProgressReporter, \
+        StatisticsReporter
+
+    write_atomic(out / "run.json", json.dumps(engine.identity, indent=2) + "\n")
+    reporters = [ProgressReporter(engine.config.generations)] if progress else []
+    engine.reporters = [*reporters, *engine.reporters,
+                        StatisticsReporter(out / "stats.jsonl"),
+                        BestFsaReporter(out / "best.yaml", task=engine.task.name, seed=engine.seed),
+                        CheckpointReporter(out / "checkpoint.json", engine.identity)]
+
+
+def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool
+           ) -> tuple[dict[str, Any], list[Path]]:
+    """``summary.json`` and the pictures (a note on stderr when Graphviz cannot draw)."""
+    from fsa_evolve.draw import render, to_dot
+    from fsa_evolve.plots import plot_fitness
+
+    pictures = [plot_fitness(result.history, out / "fitness.png", title=f"task {task.name}")]
+    try:
+        pictures.append(render(to_dot(result.best, task.library.specs, title="best FSA"), out / "best.png"))
+    except FsaEvolveError as exc:
+        print(f"fsa-evolve: note: no drawing of the FSA: {exc}", file=sys.stderr)
+    summary = {
+        "task": task.name, "generations": result.generations, "evaluations": result.evaluations,
+        "stop_reason": result.stop_reason, "best_fitness": result.best_fitness,
+        "states": len(result.best), "confirmation": result.confirmation, "seconds": seconds, "resumed": resumed,
+    }
+    write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    return summary, pictures
