@@ -1,1 +1,11 @@
-"""The ROS 1 layer: the only place that imports rospy. Thin adapters onto the core."""
+"""The ROS 1 layer, the only place that imports rospy: skill servers, the executive, the Jasmine
+bridge, evolution status; thin adapters onto the core.
+
+The public part, for a package of one's own: ``serve_skill`` (a spec and a function as a
+skill the executive calls, with its contract in ``fsa_evolve.ros.serve``), ``SkillContext``,
+``spin``.
+"""
+
+from fsa_evolve.ros.serve import Preempted, SkillContext, TimedOut, serve_skill, spec_to_param, spin
+
+__all__ = ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param"]

@@ -8,11 +8,12 @@ have one (``PR2_SKILLS``): ``move_base`` sends a MoveBaseGoal (the relative moti
 and maps SUCCEEDED to succeeded, ABORTED or REJECTED to failed. A skill without an adapter is
 not served, so the executive refuses an FSA that needs it before anything moves.
 
-Each served skill's spec (outcomes, parameters in their units) is put on the parameter
-server at ``/skills/<name>``, which is how the executive checks an FSA against what is
-actually served. ``~reset`` (ResetWorld) draws a new scenario.
+Each skill is served with ``fsa_evolve.ros.serve_skill`` (see its contract): its spec on the
+parameter server at ``/skills/<name>``, which is how the executive checks an FSA against
+what is actually served. ``~reset`` (ResetWorld) draws a new scenario.
 
-Parameters: ``~task`` (reach), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
+Parameters: ``~task`` (reach; ``package.module:factory`` for a task of one's own, looked for
+in ``~base_dir`` too), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
 skill noise (seed, 12, 1)), ``~delay`` (0 s: extra time each skill takes, as a real one would),
 ``~skills`` (default: every skill of the task's world, ``Task.all_skills``, but ``fsa:`` ones,
 which the executive runs itself, plus the skills those call).
@@ -20,7 +21,6 @@ which the executive runs itself, plus the skills those call).
 
 from __future__ import annotations
 
-import json
 import sys
 import threading
 import time
@@ -30,9 +30,8 @@ import actionlib
 import rospy
 
 from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
-from fsa_evolve.ros.master import MasterWatch
-from fsa_evolve.skills import Skill, SkillLibrary, SkillSpec
+from fsa_evolve.ros.serve import ServedFunction, SkillContext, serve_skill, spin
+from fsa_evolve.skills import Skill, SkillLibrary
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
 from fsa_evolve.runtime import PREFIX
@@ -43,14 +42,12 @@ BACKENDS = ("symbolic", "drake", "pr2")
 PR2_SKILLS = ("move_base",)  # the skills with an adapter on the real robot
 
 
-def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
-    return {"outcomes": list(spec.outcomes), "doc": spec.doc, "backend": backend,
-            "params": [{"name": p.name, "lo": p.lo, "hi": p.hi, "unit": p.unit} for p in spec.params]}
-
-
 class SkillServer:
     def __init__(self, get_param: Callable[..., Any]) -> None:
-        self.task = get_task(str(get_param("~task", DEFAULT_TASK)))
+        # A task of one's own (package.module:factory) is also looked for in ~base_dir, the
+        # directory the launch file was started from (a node runs in ROS_HOME).
+        self.task = get_task(str(get_param("~task", DEFAULT_TASK)), source="~task",
+                             where=str(get_param("~base_dir", "")) or None)
         self.backend = str(get_param("~backend", "symbolic"))
         if self.backend not in BACKENDS:
             raise InputError("~backend", f"{self.backend!r} is not one of {', '.join(BACKENDS)}")
@@ -83,19 +80,9 @@ class SkillServer:
         self.skills = {s.name: s for s in served}
         self.lock = threading.Lock()  # one skill acts on the world at a time
         self.reset(int(get_param("~seed", 1)))
-        self.servers = {}
-        for name, skill in self.skills.items():
-            server = actionlib.SimpleActionServer(f"/skills/{name}", SkillAction,
-                                                  execute_cb=self._executor(skill), auto_start=False)
-            self.servers[name] = server
-            server.start()
-        self.publish_specs()
+        for skill in self.skills.values():
+            serve_skill(skill.spec, self._function(skill), backend=self.backend, lock=self.lock)
         rospy.Service("~reset", ResetWorld, lambda req: ResetWorldResponse(scenario=self.reset(req.seed)))
-
-    def publish_specs(self) -> None:
-        """Each served skill's spec at ``/skills/<name>`` (again after a roscore restart)."""
-        for name, skill in self.skills.items():
-            rospy.set_param(f"/skills/{name}", spec_to_param(skill.spec, self.backend))
 
     def reset(self, seed: int) -> str:
         make = self.task.make_world
@@ -118,39 +105,16 @@ class SkillServer:
         rospy.loginfo("skill server (%s, %s): new world, %s", self.task.name, self.backend, text)
         return text[:500]
 
-    def _executor(self, skill: Skill) -> Callable[[Any], None]:
-        server_of = self.servers
+    def _function(self, skill: Skill) -> ServedFunction:
+        """The skill as a served function: ``~delay`` first (preemptible), then one call."""
+        def run(values: tuple[float, ...], board: dict, context: SkillContext) -> str:
+            if self.delay:
+                context.sleep(self.delay)
+            if self.backend == "pr2":
+                return self.move_base(values, context)
+            return skill.run(values, self.world, board, self.rng)
 
-        def execute(goal: Any) -> None:
-            server = server_of[skill.name]
-            spec = skill.spec
-            try:
-                if len(goal.params) != spec.n_params:
-                    raise InputError(f"goal of {skill.name}", f"{len(goal.params)} parameters; the skill takes "
-                                     f"{spec.n_params}")
-                board = json.loads(goal.blackboard) if goal.blackboard else {}
-            except (InputError, ValueError) as exc:
-                server.set_aborted(SkillResult(outcome="", reason=str(exc), blackboard=goal.blackboard))
-                return
-            server.publish_feedback(SkillFeedback(phase="running"))
-            deadline = time.monotonic() + self.delay
-            while time.monotonic() < deadline:
-                if server.is_preempt_requested() or rospy.is_shutdown():
-                    server.set_preempted(SkillResult(outcome="", reason="preempted", blackboard=goal.blackboard))
-                    return
-                time.sleep(0.01)
-            try:
-                with self.lock:
-                    if self.backend == "pr2":
-                        outcome = self.move_base(tuple(goal.params), server, skill.name)
-                    else:
-                        outcome = skill.run(tuple(goal.params), self.world, board, self.rng)
-            except FsaEvolveError as exc:
-                server.set_aborted(SkillResult(outcome="", reason=str(exc), blackboard=goal.blackboard))
-                return
-            server.set_succeeded(SkillResult(outcome=outcome, reason="", blackboard=json.dumps(board)))
-
-        return execute
+        return run
 
 
 class Pr2MoveBase:
@@ -162,7 +126,7 @@ class Pr2MoveBase:
         self.client = actionlib.SimpleActionClient(action, MoveBaseAction)
         self.action, self.frame, self.timeout = action, frame, timeout
 
-    def __call__(self, values: tuple[float, ...], server: Any, name: str) -> str:
+    def __call__(self, values: tuple[float, ...], context: SkillContext) -> str:
         from actionlib_msgs.msg import GoalStatus
         from move_base_msgs.msg import MoveBaseGoal
 
@@ -176,7 +140,7 @@ class Pr2MoveBase:
         self.client.send_goal(goal)
         deadline = time.monotonic() + self.timeout
         while not self.client.wait_for_result(rospy.Duration(0.05)):
-            if server.is_preempt_requested() or time.monotonic() > deadline or rospy.is_shutdown():
+            if context.preempted() or time.monotonic() > deadline:
                 self.client.cancel_goal()
                 return "failed"
         return "succeeded" if self.client.get_state() == GoalStatus.SUCCEEDED else "failed"
@@ -195,7 +159,6 @@ def main() -> int:
     except FsaEvolveError as exc:
         print(f"skill_server: error: {exc}", file=sys.stderr)
         return 2
-    MasterWatch(on_restart=server.publish_specs)
     rospy.loginfo("skill server: %s", ", ".join(server.skills))
-    rospy.spin()
+    spin()
     return 0
