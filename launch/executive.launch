@@ -1,5 +1,7 @@
-<!-- Skill servers and the executive; runs the FSA once and ends.
-     roslaunch fsa_evolve executive.launch fsa:=$(rospack find fsa_evolve)/config/fsa/reach.yaml backend:=symbolic -->
+<!-- Skill servers and the executive; runs the FSA once and ends (roslaunch's status is not the
+     FSA's outcome: run_fsa.py against robot.launch exits 0 only on succeeded).
+     roslaunch fsa_evolve executive.launch fsa:=runs/reach-s6-001/best.yaml [task:=reach] [backend:=symbolic]
+     A relative fsa (and a task module of one's own) is found from the directory roslaunch runs in. -->
 <launch>
   <arg name="fsa"/>
   <arg name="task" default="reach"/>
@@ -10,10 +12,12 @@
     <param name="task" value="$(arg task)"/>
     <param name="backend" value="$(arg backend)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="base_dir" value="$(optenv PWD)"/>
   </node>
   <node pkg="fsa_evolve" type="executive.py" name="executive" output="screen" required="true">
     <param name="fsa_path" value="$(arg fsa)"/>
     <param name="run_once" value="true"/>
     <param name="budget" value="$(arg budget)"/>
+    <param name="base_dir" value="$(optenv PWD)"/>
   </node>
 </launch>

@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import json
 import queue
+import re
+import shutil
 import os
 import signal
 import subprocess
@@ -345,3 +347,50 @@ def test_robot_launch_runs_an_fsa_loaded_onto_the_parameter_server(tmp_path: Pat
         finally:
             stop_group(launch)
     assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen
+
+
+def _run_fsa(env: dict, *args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", *args], env=env, cwd=cwd, capture_output=True,
+                          text=True, timeout=120, start_new_session=True)
+
+
+def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_their_outcomes(tmp_path: Path) -> None:
+    """An executive.launch leaves nothing that makes robot.launch run once and exit; run_fsa.py
+    exits 0 on succeeded, 1 on another outcome, 2 when it cannot run; a relative path is the
+    caller's; the YAML text goes through the goal; a second rosparam load replaces the first."""
+    fails = tmp_path / "work" / "fails.yaml"
+    fails.parent.mkdir()
+    fails.write_text("format: fsa_evolve/skill_fsa\nversion: 1\ntask: reach\nstart: detect_1\n"
+                     "outcomes: [succeeded, failed]\nstates:\n  detect_1:\n    skill: detect\n    params: []\n"
+                     "    transitions: {failed: failed, succeeded: failed}\n")
+    shutil.copy(REACH, tmp_path / "work" / "reach.yaml")
+    with roscore(tmp_path / "ros") as env:
+        work = {**env, "PWD": str(tmp_path / "work")}  # as a shell sets it on cd
+        once = subprocess.run(["roslaunch", "fsa_evolve", "executive.launch", "fsa:=reach.yaml", "seed:=2"], env=work,
+                              cwd=tmp_path / "work", capture_output=True, text=True, timeout=120,
+                              start_new_session=True)
+        assert "executive: reach.yaml: succeeded after" in once.stdout, once.stdout[-3000:]  # a relative fsa:=
+        with node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
+            launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch"], env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, text=True, start_new_session=True)
+            try:
+                first = _run_fsa(env, "reach.yaml", "--wait", "60", cwd=tmp_path / "work")
+                failed = _run_fsa(env, str(fails))
+                text = _run_fsa(env, str(REACH), "--text")
+                for path in (STACK_APPROACH, REACH):  # the second load replaces the first
+                    subprocess.run(f"rosparam delete /executive/fsa; rosparam load {path} /executive/fsa",
+                                   shell=True, env=env, capture_output=True, timeout=60)
+                seen = check(env, "run", "")
+                assert launch.poll() is None, "robot.launch ended"
+            finally:
+                stop_group(launch)
+        missing = _run_fsa(env, str(tmp_path / "nothing.yaml"))
+        alone = _run_fsa(env, str(REACH), "--wait", "1")
+    assert first.returncode == 0, (first.stdout, first.stderr)
+    assert re.search(r"^run_fsa: reach\.yaml: succeeded after \d+ step\(s\)$", first.stdout, re.M), first.stdout
+    assert "  step 1: detect_1 [detect]" in first.stdout and "  trace: detect_1:" in first.stdout
+    assert failed.returncode == 1 and "run_fsa: fails.yaml: failed after 1 step(s)" in failed.stdout, failed
+    assert text.returncode == 0 and "succeeded after" in text.stdout, text
+    assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen
+    assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "nothing.yaml" in missing.stderr, missing
+    assert alone.returncode == 2 and "no executive answers at /executive/run within 1 s" in alone.stderr, alone

@@ -1,6 +1,6 @@
 """The FSA executive node: runs an FSA parameter file on the robot by calling skill actions.
 
-It loads the FSA (a path, or ``~fsa`` after ``rosparam load``), checks it against the skills
+It loads the FSA (a path, its YAML text, or ``~fsa`` after ``rosparam load``), checks it against the skills
 that are actually served (their specs on the parameter server at ``/skills/<name>``, their
 action servers answering) before anything moves, then runs it: each state is one Skill goal
 to ``/skills/<name>`` with the state's parameter values and the blackboard (JSON), whose
@@ -14,9 +14,12 @@ answering ends the run ``aborted`` with the reason, and after an outcome no goal
 Interfaces: the action ``~run`` (RunFsa: start, cancel to preempt, start again), the topics
 ``~status`` (ExecutiveStatus, every step), ``~transitions`` (FsaTransition, one per step at
 any depth) and
-``~structure`` (FsaStructure, latched, for drawing). With ``~run_once`` the node runs ``~fsa``
-(or ``~fsa_path``) once at start and exits with 0 if it ``succeeded``, 1 otherwise, 2 if the
-FSA could not be run. Parameters: ``~budget`` (50), ``~skill_timeout`` (30 s), ``~connect_timeout`` (10 s).
+``~structure`` (FsaStructure, latched, for drawing). With ``~run_once`` the node runs
+``~fsa_path`` (or ``~fsa``) once at start and exits with 0 if it ``succeeded``, 1 otherwise,
+2 if the FSA could not be run; it removes ``~run_once`` and ``~fsa_path`` from the master as
+it reads them. A relative path is taken from ``~base_dir`` (the launch files set it to the
+caller's directory). Parameters: ``~budget`` (50), ``~skill_timeout`` (30 s),
+``~connect_timeout`` (10 s).
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ from std_msgs.msg import Header
 
 from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
 from fsa_evolve.fsa_io import check_fsa_document, read_fsa_document
+from fsa_evolve.inputs import MAX_TEXT, parse_yaml
 from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load_plan, wanted_skills
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
@@ -93,17 +97,24 @@ class Executive:
 
     # --- loading and checking ---
 
-    def load(self, fsa_path: str = "") -> tuple[Plan, Machine]:
-        """The FSA (and the files its fsa: states run) checked against the served skills, and
-        bound to them; every skill server it needs answers."""
+    def load(self, fsa_path: str = "", fsa_yaml: str = "") -> tuple[Plan, Machine]:
+        """The FSA (a file, its YAML text, or ``~fsa``) and the files its fsa: states run,
+        checked against the served skills and bound to them; every skill server it needs answers."""
         if fsa_path:
-            document, source, base = read_fsa_document(fsa_path), fsa_path, Path(fsa_path).resolve().parent
+            path = self._path(fsa_path)
+            document, source, base = read_fsa_document(path), str(path), path.parent
+        elif fsa_yaml:
+            source, base = "the goal's fsa_yaml", None
+            if len(fsa_yaml) > MAX_TEXT:
+                raise InputError(source, f"{len(fsa_yaml)} characters; an FSA file has at most {MAX_TEXT}")
+            document = check_fsa_document(parse_yaml(fsa_yaml, source), source)
         else:
             data = self.get_param("~fsa", None)
             self._own = self._private()
             source, base = rospy.resolve_name("~fsa"), None
             if data is None:
-                raise InputError(source, "no FSA: give a file (fsa_path) or 'rosparam load FILE " + source + "'")
+                raise InputError(source, "no FSA: give a file (fsa_path), its text (fsa_yaml) or "
+                                 f"'rosparam delete {source}; rosparam load FILE {source}'")
             document = check_fsa_document(data, source)
         specs = self._wait_for_specs(wanted_skills(document, base))
         try:
@@ -117,6 +128,14 @@ class Executive:
             self._client(name)
         self.structure_pub.publish(self._structure(plan))
         return plan, compile_plan(plan, self._skill)
+
+    def _path(self, fsa_path: str) -> Path:
+        """A relative path is the caller's: taken from ``~base_dir`` (the launch file's caller's
+        directory), else from this node's working directory."""
+        path = Path(fsa_path).expanduser()
+        if not path.is_absolute():
+            path = Path(str(self.get_param("~base_dir", "") or ".")) / path
+        return path.resolve()
 
     def _wait_for_specs(self, wanted: set[str]) -> dict[str, SkillSpec]:
         """The served specs, once every skill in ``wanted`` is among them or ``connect_timeout``
@@ -198,7 +217,7 @@ class Executive:
 
     def _execute(self, goal: Any) -> None:
         try:
-            plan, machine = self.load(goal.fsa_path)
+            plan, machine = self.load(goal.fsa_path, goal.fsa_yaml)
         except FsaEvolveError as exc:
             self.server.set_aborted(RunFsaResult(outcome="aborted", steps=0, reason=str(exc)))
             return
@@ -247,13 +266,19 @@ class _Publisher(Observer):
 
 def main() -> int:
     rospy.init_node("executive")
+    # Run-once settings are taken once and removed, so an executive started later on the same
+    # master (robot.launch, rosrun) does not inherit them.
+    run_once, fsa_path = bool(rospy.get_param("~run_once", False)), str(rospy.get_param("~fsa_path", ""))
+    for key in ("~run_once", "~fsa_path"):
+        if rospy.has_param(key):
+            rospy.delete_param(key)
     executive = Executive(rospy.get_param)
     MasterWatch(on_restart=executive.restore_parameters)
-    if not rospy.get_param("~run_once", False):
+    if not run_once:
         rospy.spin()
         return 0
     try:
-        plan, machine = executive.load(str(rospy.get_param("~fsa_path", "")))
+        plan, machine = executive.load(fsa_path)
     except (FsaEvolveError, OSError) as exc:
         print(f"executive: error: {master_unreachable(exc) if isinstance(exc, OSError) else exc}", file=sys.stderr)
         rospy.signal_shutdown("bad FSA")  # actionlib's threads would keep the process alive

@@ -1,0 +1,72 @@
+"""``rosrun fsa_evolve run_fsa.py FILE``: run one FSA on a running executive through its action.
+
+Prints each step as it goes, then the outcome, steps and trace; exits 0 when the FSA
+``succeeded``, 1 for any other outcome (failed, timeout, aborted, preempted), 2 when the file
+or the executive cannot be had. A relative path is the caller's; ``--text`` sends the file's
+YAML instead of its path (an executive on another machine; ``fsa:`` states are then found in
+its ``config/fsa``). Ctrl-C cancels the run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Sequence
+
+import actionlib
+import rospy
+from actionlib_msgs.msg import GoalStatus
+
+from fsa_evolve.errors import FsaEvolveError
+from fsa_evolve.fsa_io import read_fsa_document
+from fsa_evolve.inputs import read_text
+from fsa_evolve.msg import RunFsaAction, RunFsaGoal
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="run_fsa.py", description="Run an FSA file on the executive; exit 0 on succeeded.")
+    p.add_argument("fsa", help="FSA parameter file (YAML)")
+    p.add_argument("--executive", default="/executive", help="the executive's name; default /executive")
+    p.add_argument("--budget", type=int, default=0, help="steps before timeout; default the executive's ~budget")
+    p.add_argument("--text", action="store_true", help="send the file's YAML text, not its path")
+    p.add_argument("--wait", type=float, default=10.0, help="seconds to wait for the executive; default 10")
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = _parser().parse_args(rospy.myargv(sys.argv)[1:] if argv is None else argv)
+    path = Path(args.fsa).expanduser().resolve()
+    try:
+        read_fsa_document(path)  # a file that is not an FSA is refused here, in one line
+        text = read_text(path, what="FSA file") if args.text else ""
+    except FsaEvolveError as exc:
+        print(f"run_fsa: error: {exc}", file=sys.stderr)
+        return 2
+    rospy.init_node("run_fsa", anonymous=True, disable_signals=True)
+    client = actionlib.SimpleActionClient(f"{args.executive}/run", RunFsaAction)
+    if not client.wait_for_server(rospy.Duration(args.wait)):
+        print(f"run_fsa: error: no executive answers at {args.executive}/run within {args.wait:g} s "
+              "(roslaunch fsa_evolve robot.launch)", file=sys.stderr)
+        return 2
+
+    def feedback(fb) -> None:
+        print(f"  step {fb.step + 1}: {fb.state} [{fb.skill}]", flush=True)
+
+    goal = RunFsaGoal(fsa_path="" if args.text else str(path), fsa_yaml=text, budget=max(0, args.budget))
+    client.send_goal(goal, feedback_cb=feedback)
+    try:
+        while not client.wait_for_result(rospy.Duration(0.1)):
+            pass
+    except KeyboardInterrupt:
+        client.cancel_goal()
+        client.wait_for_result(rospy.Duration(5.0))
+    result = client.get_result()
+    if result is None:
+        print(f"run_fsa: {path.name}: no result ({GoalStatus.to_string(client.get_state()).lower()})")
+        return 1
+    print(f"run_fsa: {path.name}: {result.outcome} after {result.steps} step(s)"
+          + (f": {result.reason}" if result.reason else ""))
+    if result.trace:
+        print("  trace: " + " ".join(result.trace))
+    return 0 if result.outcome == "succeeded" else 1
