@@ -13,9 +13,17 @@ generate_messages(DEPENDENCIES std_msgs actionlib_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs actionlib_msgs)
 
-file(GLOB FSA_EVOLVE_SCRIPTS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} scripts/*.py)
-catkin_install_python(PROGRAMS ${FSA_EVOLVE_SCRIPTS}
-  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Installed node scripts start with the interpreter given as PYTHON_EXECUTABLE (the venv's),
+# not "env python" as catkin_install_python writes, which runs whatever is first on PATH.
+file(GLOB FSA_EVOLVE_SCRIPTS scripts/*.py)
+foreach(script ${FSA_EVOLVE_SCRIPTS})
+  get_filename_component(name ${script} NAME)
+  file(READ ${script} body)
+  string(REGEX REPLACE "^#![^\n]*\n" "" body "${body}")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/installspace_scripts/${name} "#!${PYTHON_EXECUTABLE}\n${body}")
+  install(PROGRAMS ${CMAKE_CURRENT_BINARY_DIR}/installspace_scripts/${name}
+    DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
 
 install(DIRECTORY launch config
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

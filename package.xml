@@ -10,19 +10,28 @@
   <maintainer email="fsa-evolve@example.org">fsa_evolve developers</maintainer>
   <license>BSD-3-Clause</license>
 
+  <!-- Every dependency with a rosdep key. Installed with pip instead (requirements.txt, see the
+       README): drake, dask and distributed, cloudpickle, and the test tools atheris and pr2-ikfast. -->
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>message_generation</build_depend>
-  <build_depend>std_msgs</build_depend>
-  <build_depend>actionlib_msgs</build_depend>
+  <depend>std_msgs</depend>
+  <depend>actionlib_msgs</depend>
   <exec_depend>message_runtime</exec_depend>
-  <exec_depend>std_msgs</exec_depend>
-  <exec_depend>actionlib_msgs</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>move_base_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-networkx</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-serial</exec_depend>
   <exec_depend>graphviz</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>rostopic</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-psutil</test_depend>
 </package>

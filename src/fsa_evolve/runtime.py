@@ -32,11 +32,12 @@ import numpy as np
 from fsa_evolve.errors import InputError, SkillError
 from fsa_evolve.fsa import TIMEOUT, Episode, SkillFsa
 from fsa_evolve.fsa_io import check_fsa_document, parse_fsa, read_fsa_document
+from fsa_evolve.paths import config_dir
 from fsa_evolve.skills import Blackboard, Outcome, Skill, SkillFunction, SkillLibrary, SkillSpec
 
 PREFIX = "fsa:"
 # Beside the package's source tree (see reachability.SHIPPED on why not importlib.resources).
-SHIPPED_FSAS = Path(__file__).resolve().parents[2] / "config" / "fsa"
+SHIPPED_FSAS = config_dir("fsa")  # the shipped FSAs: in the checkout or the install space
 SUB_BUDGET = 30  # steps the machine of an fsa: state may take per call
 MAX_DEPTH = 8  # files an fsa: chain may go through, the top file included
 

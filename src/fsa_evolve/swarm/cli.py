@@ -15,11 +15,12 @@ from typing import Callable, Iterator
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import read_text, text_lines
+from fsa_evolve.paths import config_dir
 from fsa_evolve.swarm.automaton import compile_automaton
 from fsa_evolve.swarm.onboard import REDUCTIONS, SwarmConfig
 from fsa_evolve.swarm.phenome import decode, encode, parse_hex, read_phenome
 
-SWARM_CONFIG = Path(__file__).resolve().parents[3] / "config" / "swarm"
+SWARM_CONFIG = config_dir("swarm")  # in the checkout or the install space
 DEFAULT_START = SWARM_CONFIG / "collision_avoidance.yaml"
 
 
