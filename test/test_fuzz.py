@@ -6,6 +6,7 @@ The last test runs each coverage-guided target of bench/fuzz.py (atheris) briefl
 from __future__ import annotations
 
 import copy
+import functools
 import json
 import os
 import re
@@ -217,16 +218,22 @@ def test_fuzz_checkpoint_structure_with_a_valid_digest(data):
     _load(json.dumps(document).encode())
 
 
+@functools.lru_cache(maxsize=1)
+def _parser():
+    """The command line's parser, built once (parsing leaves it as it was)."""
+    from fsa_evolve.cli import build_parser
+
+    return build_parser()
+
+
 @FAST
 @given(st.lists(st.sampled_from(["evolve", "swarm", "phenome", "decode", "run", "--task", "reach", "--seed", "-1",
                                  "x", "--workers", "local:0", "0", "--minutes", "nan", "--runs", "3", "--json",
                                  "--hooks", "2", "--population", "--reduction", "plausibility", "--halving",
                                  "--help-me", "--out"]), max_size=6))
 def test_fuzz_command_line_arguments(argv):
-    from fsa_evolve.cli import build_parser
-
     try:
-        build_parser().parse_args(argv)
+        _parser().parse_args(argv)
     except SystemExit as exc:
         assert exc.code in (0, 2)
 
