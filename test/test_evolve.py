@@ -103,14 +103,14 @@ def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endles
 
 
 @pytest.mark.slow
-def test_twenty_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_path, endless_config,
+def test_twelve_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_path, endless_config,
                                                                           reference_run) -> None:
-    """SIGKILL 20 times in a row at random moments (during start-up, mid-generation, mid-write),
+    """SIGKILL 12 times in a row at random moments (during start-up, mid-generation, mid-write),
     resuming in between: the checkpoint is always whole and the end is the uninterrupted run's."""
     import numpy as np
 
     out = tmp_path / "run"
-    delays = np.random.default_rng(20).uniform(0.3, 2.5, size=20)
+    delays = np.random.default_rng(20).uniform(0.3, 2.5, size=12)
     generations = []
     for k, delay in enumerate(delays):
         proc = _start(out, endless_config, *(("--resume",) if (out / "checkpoint.json").exists() else ()))

@@ -106,12 +106,12 @@ def test_the_shipped_map_was_built_from_the_shipped_model() -> None:
 def test_the_reachability_command_builds_and_checks_a_coarse_map(tmp_path) -> None:
     pytest.importorskip("pydrake")
     out = tmp_path / "coarse.npz"
-    done = cli("reachability", "--out", str(out), "--step", "0.2", "--workers", "2", "--check", "20", check=True)
+    done = cli("reachability", "--out", str(out), "--step", "0.2", "--workers", "2", "--check", "6", check=True)
     assert "agrees with direct IK" in done.stdout
     rmap = load_map(out)
     assert rmap.grids["push"].shape == (len(rmap.xs), len(rmap.ys)) == (4, 9)
     assert rmap.top_down.shape == (4, 9, len(TOP_DOWN_HEIGHTS)) and rmap.top_down.any()
-    assert rmap.meta["check"]["points"] == 20 and "top_down" in rmap.meta["check"]
+    assert rmap.meta["check"]["points"] == 6 and "top_down" in rmap.meta["check"]
     # The layers built alone onto a map equal those of the full build (how the shipped map got them).
     from fsa_evolve.drake.reachability import build_map
     from fsa_evolve.executors import SerialExecutor

@@ -106,3 +106,32 @@ def test_the_api_refuses_to_overwrite_a_run_and_checks_its_settings(tmp_path: Pa
         evolve(task, seed=1, config={"generations": 1}, out=tmp_path / "run")
     with pytest.raises(InputError, match="config: population"):
         evolve(task, config={"population": 0})
+
+
+PUBLIC_API = {
+    "fsa_evolve.api": ["ParamSpec", "SkillSpec", "Skill", "SkillFunction", "SkillLibrary", "Blackboard", "Task",
+                       "Episode", "DEFAULT_OUTCOMES", "TIMEOUT", "get_task", "SkillFsa", "State", "Plan", "load",
+                       "save_fsa", "dump_fsa", "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate",
+                       "draw", "run", "FsaEvolveError", "InputError", "SkillError"],
+    "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param"],
+}
+
+
+@pytest.mark.parametrize("module", sorted(PUBLIC_API))
+def test_the_public_api_keeps_its_names(module: str) -> None:
+    """What a package of one's own imports: a name may be added here, never silently dropped."""
+    import importlib
+
+    imported = importlib.import_module(module)
+    assert imported.__all__ == PUBLIC_API[module]
+    assert all(getattr(imported, name, None) is not None for name in imported.__all__)
+
+
+def test_one_episode_through_the_api_is_the_first_scenario_of_evaluate() -> None:
+    from fsa_evolve.api import evaluate, load, run
+
+    plan = load(ROOT / "config" / "fsa" / "reach.yaml")
+    world, episode = run("reach", plan, seed=5)
+    first = evaluate("reach", plan, trials=1, seed=5)
+    assert first["outcomes"] == {episode.outcome: 1} and first["mean_steps"] == episode.steps
+    assert episode.trace[0][0] == plan.fsa.start
