@@ -394,3 +394,12 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
     assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen
     assert missing.returncode == 2 and missing.stderr.count("\n") == 1 and "nothing.yaml" in missing.stderr, missing
     assert alone.returncode == 2 and "no executive answers at /executive/run within 1 s" in alone.stderr, alone
+
+
+@pytest.mark.parametrize("flag, value, fragment", [("--budget", "-3", "argument --budget: -3 is below 1"),
+                                                   ("--wait", "nan", "argument --wait: nan is below 0.1"),
+                                                   ("--budget", "many", "argument --budget: 'many' is not a int")])
+def test_run_fsa_refuses_a_bad_flag_in_one_line(flag: str, value: str, fragment: str) -> None:
+    done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), flag, value], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and fragment in done.stderr, done

@@ -21,8 +21,8 @@ import numpy as np
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.draw import render, to_dot
 from fsa_evolve.errors import InputError
-from fsa_evolve.evaluation import TrialBatch, spans, summarise, wilson_interval
-from fsa_evolve.executors import Executor, collect
+from fsa_evolve.evaluation import evaluate_fsa, wilson_interval
+from fsa_evolve.executors import Executor
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
 from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
 from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
@@ -137,8 +137,7 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
         document = read_fsa_document(Path(run["dir"]) / "best.yaml")
         fsa = parse_fsa(document, task.library.specs, source=f"{run['dir']}/best.yaml")
         budget = run["budget"]
-        batch = TrialBatch(task.name, fsa, seed, budget)
-        run["symbolic"] = summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
+        run["symbolic"] = evaluate_fsa(task, fsa, trials=trials, seed=seed, budget=budget, executor=executor)
         if drake_trials:
             run["validation"] = validate(task, fsa, trials=drake_trials, seed=seed, budget=budget,
                                          executor=executor)

@@ -31,15 +31,15 @@ from fsa_evolve import rundir
 from fsa_evolve.config import EvolutionConfig, make_config
 from fsa_evolve.engine import Engine, Reporter, RunResult
 from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
-from fsa_evolve.evaluation import TrialBatch, spans, summarise
-from fsa_evolve.executors import collect, make_executor
+from fsa_evolve.evaluation import evaluate_fsa
+from fsa_evolve.executors import make_executor
 from fsa_evolve.fsa import DEFAULT_OUTCOMES, TIMEOUT, Episode, SkillFsa, State
-from fsa_evolve.fsa_io import dump_fsa, save_fsa
-from fsa_evolve.runtime import Plan, read_plan
+from fsa_evolve.fsa_io import dump_fsa, read_fsa_document, save_fsa
+from fsa_evolve.runtime import Plan, load_plan
 from fsa_evolve.runtime import run_fsa as _run_fsa
 from fsa_evolve.skills import Blackboard, ParamSpec, Skill, SkillFunction, SkillLibrary, SkillSpec
 from fsa_evolve.streams import Stream, make_rng
-from fsa_evolve.tasks import Task, TaskRef, as_task, get_task, task_ref
+from fsa_evolve.tasks import Task, TaskRef, as_task, file_task, get_task, task_ref
 
 __all__ = [
     # declaring skills and tasks
@@ -97,14 +97,9 @@ def evolve(task: TaskRef, *, seed: int = 1, config: EvolutionConfig | Mapping[st
 def load(path: str | Path, task: TaskRef | None = None) -> Plan:
     """An FSA file checked against the skills of ``task`` (default: the task the file names),
     with the files its ``fsa:`` states run. ``Plan.fsa`` is the file's FSA."""
-    from fsa_evolve.fsa_io import read_fsa_document
-
-    if task is None:
-        name = read_fsa_document(path).get("task")
-        if not isinstance(name, str):
-            raise InputError(str(path), "the file names no task; pass one", "task")
-        task = get_task(name, source=f"{path}: task")
-    return read_plan(path, as_task(task).all_skills.specs)
+    document = read_fsa_document(path)
+    specs = file_task(document, path, task, source="a task").all_skills.specs
+    return load_plan(document, specs, source=str(path), base=Path(path).resolve().parent)
 
 
 def _fsa(fsa: SkillFsa | Plan | str | Path, task: Task) -> SkillFsa | Plan:
@@ -117,10 +112,9 @@ def evaluate(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, trials: int = 
     successes, success_rate, success_rate_ci95 (Wilson), mean_fitness, mean_steps, outcomes;
     the numbers ``fsa-evolve evaluate`` prints for the same seed."""
     task = as_task(task)
-    budget = budget or _config(task, None).budget
-    batch = TrialBatch(task_ref(task), _fsa(fsa, task), seed, budget)
     with make_executor(workers, scheduler) as executor:
-        return summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
+        return evaluate_fsa(task_ref(task), _fsa(fsa, task), trials=trials, seed=seed,
+                            budget=budget or _config(task, None).budget, executor=executor)
 
 
 def run(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, seed: int = 1, budget: int | None = None,

@@ -23,13 +23,13 @@ from fsa_evolve.config import EvolutionConfig, load_config_file, make_config
 from fsa_evolve.draw import describe_params, render, to_dot
 from fsa_evolve.engine import Engine
 from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.evaluation import TrialBatch, spans, summarise
-from fsa_evolve.executors import collect, make_executor, parse_workers
+from fsa_evolve.evaluation import evaluate_fsa
+from fsa_evolve.executors import make_executor, parse_workers
 from fsa_evolve.fsa_io import read_fsa_document
 from fsa_evolve.runtime import Plan, load_plan
 from fsa_evolve.skills import ParamSpec, SkillSpec
 from fsa_evolve.swarm import cli as swarm_cli
-from fsa_evolve.tasks import DEFAULT_TASK, Task, get_task, task_names
+from fsa_evolve.tasks import DEFAULT_TASK, Task, file_task, get_task, task_names
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -250,14 +250,6 @@ def cmd_evolve(args: argparse.Namespace) -> int:
 # --- evaluate, show, tasks --------------------------------------------------------------------
 
 
-def _task_of(document: dict, path: str, task_name: str | None) -> Task:
-    """The task ``--task`` names, else the one the FSA file records."""
-    name = task_name or document.get("task")
-    if not isinstance(name, str):
-        raise InputError(path, "the file names no task; pass --task", "task")
-    return get_task(name, source="--task" if task_name else f"{path}: task")
-
-
 def _plan(document: dict, path: str, specs: dict[str, SkillSpec]) -> Plan:
     return load_plan(document, specs, source=path, base=Path(path).resolve().parent)
 
@@ -266,16 +258,15 @@ def _load(path: str, task_name: str | None) -> tuple[Task, Plan]:
     """The file's task and plan: its FSA checked against every skill of the task's world, with
     the files its ``fsa:`` states run."""
     document = read_fsa_document(path)
-    task = _task_of(document, path, task_name)
+    task = file_task(document, path, task_name)
     return task, _plan(document, path, task.all_skills.specs)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
-    batch = TrialBatch(task.name, fsa, args.seed, budget)
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
-        summary = summarise(collect(executor.map(batch, spans(args.trials, executor.workers * 4))))
+        summary = evaluate_fsa(task, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor)
     summary = {"fsa": args.fsa, "task": task.name, "seed": args.seed, "budget": budget, **summary}
     if args.json:
         print(json.dumps(summary))
@@ -309,7 +300,7 @@ def _declared_specs(document: dict) -> dict[str, SkillSpec]:
 def cmd_show(args: argparse.Namespace) -> int:
     document = read_fsa_document(args.fsa)
     try:
-        task = _task_of(document, args.fsa, args.task)
+        task = file_task(document, args.fsa, args.task)
     except InputError as exc:
         if args.task or not isinstance(document.get("task"), str):
             raise

@@ -16,6 +16,7 @@ from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 
+from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.runtime import Machine, Plan, compile_fsa
 from fsa_evolve.streams import Stream, make_rng
@@ -86,6 +87,14 @@ class TrialBatch:
         compiled = compile_fsa(self.fsa, task.all_skills)
         return [run_trial(task, compiled, make_rng(self.seed, *self.key, k), self.budget)
                 for k in range(first, first + count)]
+
+
+def evaluate_fsa(task: TaskRef, fsa: SkillFsa | Plan, *, trials: int, seed: int, budget: int,
+                 executor: Executor) -> dict[str, Any]:
+    """``fsa`` on trials ``0 .. trials - 1`` of the stream ``(seed, Stream.EVALUATE)``, spread
+    over the executor's workers; the ``summarise`` of them (what ``fsa-evolve evaluate`` prints)."""
+    batch = TrialBatch(task, fsa, seed, budget)
+    return summarise(collect(executor.map(batch, spans(trials, executor.workers * 4))))
 
 
 def spans(total: int, parts: int) -> list[tuple[int, int]]:

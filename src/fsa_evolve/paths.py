@@ -26,7 +26,7 @@ def package_dir() -> Path:
     checkout's place, so that reading a file there names the path that is missing."""
     here = Path(__file__).resolve().parent
     candidates = [here.parents[1]]  # src/fsa_evolve -> the checkout
-    candidates += [prefix / "share" / NAME for prefix in here.parents[2:5]]  # <prefix>/lib/python3*/…/fsa_evolve
+    candidates += [prefix / "share" / NAME for prefix in here.parents[3:4]]  # <prefix>/lib/python3/dist-packages
     for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
         if entry:
             candidates += [Path(entry) / NAME, Path(entry)]

@@ -12,34 +12,54 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Sequence
+from typing import NoReturn, Sequence
 
 import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus
 
 from fsa_evolve.errors import FsaEvolveError
-from fsa_evolve.fsa_io import read_fsa_document
-from fsa_evolve.inputs import read_text
+from fsa_evolve.fsa_io import check_fsa_document
+from fsa_evolve.inputs import parse_yaml, read_text
 from fsa_evolve.msg import RunFsaAction, RunFsaGoal
 
 
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:  # one line and status 2, as every command here
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _at_least(minimum: float, kind: type):
+    def parse(text: str) -> float:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a {'whole ' if kind is int else ''}number") from None
+        if not value >= minimum:  # NaN too
+            raise argparse.ArgumentTypeError(f"{text} is below {minimum:g}")
+        return value
+
+    return parse
+
+
 def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="run_fsa.py", description="Run an FSA file on the executive; exit 0 on succeeded.")
+    p = _Parser(prog="run_fsa.py", description="Run an FSA file on the executive; exit 0 on succeeded.")
     p.add_argument("fsa", help="FSA parameter file (YAML)")
     p.add_argument("--executive", default="/executive", help="the executive's name; default /executive")
-    p.add_argument("--budget", type=int, default=0, help="steps before timeout; default the executive's ~budget")
+    p.add_argument("--budget", type=_at_least(1, int), default=0,
+                   help="steps before timeout; default the executive's ~budget")
     p.add_argument("--text", action="store_true", help="send the file's YAML text, not its path")
-    p.add_argument("--wait", type=float, default=10.0, help="seconds to wait for the executive; default 10")
+    p.add_argument("--wait", type=_at_least(0.1, float), default=10.0,
+                   help="seconds to wait for the executive; default 10")
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(rospy.myargv(sys.argv)[1:] if argv is None else argv)
     path = Path(args.fsa).expanduser().resolve()
-    try:
-        read_fsa_document(path)  # a file that is not an FSA is refused here, in one line
-        text = read_text(path, what="FSA file") if args.text else ""
+    try:  # a file that is not an FSA is refused here, in one line
+        text = read_text(path, what="FSA file")
+        check_fsa_document(parse_yaml(text, str(path)), str(path))
     except FsaEvolveError as exc:
         print(f"run_fsa: error: {exc}", file=sys.stderr)
         return 2
@@ -53,7 +73,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     def feedback(fb) -> None:
         print(f"  step {fb.step + 1}: {fb.state} [{fb.skill}]", flush=True)
 
-    goal = RunFsaGoal(fsa_path="" if args.text else str(path), fsa_yaml=text, budget=max(0, args.budget))
+    goal = RunFsaGoal(fsa_path="" if args.text else str(path), fsa_yaml=text if args.text else "",
+                      budget=args.budget)
     client.send_goal(goal, feedback_cb=feedback)
     try:
         while not client.wait_for_result(rospy.Duration(0.1)):

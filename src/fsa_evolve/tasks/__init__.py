@@ -73,8 +73,9 @@ def task_names() -> tuple[str, ...]:
 def get_task(name: str, *, source: str = "--task", where: str | None = None) -> Task:
     """The task called ``name``, built once per process: a built-in name, or a task of one's
     own as ``package.module:factory`` (a callable returning a ``Task``; the module is imported
-    from the installed packages or the directory ``where``, default the current one). A task found by its path is named
-    by its path, so worker processes, checkpoints and FSA files find it again the same way."""
+    from the installed packages or the directory ``where``, default the current one). A task
+    found by its path is named by its path, so worker processes, checkpoints and FSA files
+    find it again the same way."""
     if name not in _CACHE:
         if ":" in name:
             _CACHE[name] = replace(_import_task(name, source, where or os.getcwd()), name=name)
@@ -94,7 +95,7 @@ def task_ref(task: Task) -> TaskRef:
     (a built-in, or one found by its import path), else the task itself, which executors
     ship by value (a task built in a script, a notebook or a test)."""
     try:
-        if _CACHE.get(task.name) is task or get_task(task.name) is task:
+        if get_task(task.name) is task:
             return task.name
     except InputError:
         pass
@@ -104,6 +105,18 @@ def task_ref(task: Task) -> TaskRef:
 def as_task(ref: TaskRef) -> Task:
     """The task a job names (see ``task_ref``)."""
     return ref if isinstance(ref, Task) else get_task(ref)
+
+
+def file_task(document: Mapping[str, Any], path: str | os.PathLike, task: TaskRef | None = None, *,
+              source: str = "--task") -> Task:
+    """The task of an FSA file: ``task`` if given (a Task, or a name looked up as ``source``),
+    else the one the file's ``task`` key names."""
+    if isinstance(task, Task):
+        return task
+    name = task or document.get("task")
+    if not isinstance(name, str):
+        raise InputError(str(path), f"the file names no task; pass {source}", "task")
+    return get_task(name, source=source if task else f"{path}: task")
 
 
 def _import_task(path: str, source: str, here: str) -> Task:
