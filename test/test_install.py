@@ -5,6 +5,7 @@ catkin_make, and its nodes and commands run from the install space alone (a shel
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -63,7 +64,8 @@ def test_catkin_make_run_tests_passes(workspace: Path) -> None:
     env = {"ROS_HOME": str(workspace / "ros_home"), "PATH": f"{VENV_PYTHON.parent}:/usr/bin:/bin"}
     done = sh(workspace, "source devel/setup.bash && catkin_make run_tests -j1 && catkin_test_results build/test_results",
               clean_env(env), timeout=600)
-    assert "0 errors, 0 failures" in done.stdout, done.stdout[-2000:]
+    summary = re.search(r"Summary: (\d+) tests?, 0 errors, 0 failures", done.stdout)
+    assert summary and int(summary.group(1)) >= 1, done.stdout[-2000:]  # the rostest ran, and passed
 
 
 def test_the_install_space_holds_the_package_with_its_data_and_interpreter(workspace: Path) -> None:

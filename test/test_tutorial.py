@@ -71,6 +71,7 @@ def test_the_tutorial_runs_as_written(tmp_path: Path) -> None:
     assert code == 0, out[-4000:]
     run = tmp_path / "examples" / "door" / "runs" / "door"
     # What the README says of these commands.
+    assert "19 generations (stopped: target)" in out, out
     assert "confirmed on 100 fresh scenarios: 100% success" in out and ", 5 states" in out, out
     assert "success rate  100.0% (500/500)" in out
     assert (run / "door.png").stat().st_size > 0
