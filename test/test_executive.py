@@ -398,7 +398,8 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
 
 @pytest.mark.parametrize("flag, value, fragment", [("--budget", "-3", "argument --budget: -3 is below 1"),
                                                    ("--wait", "nan", "argument --wait: nan is below 0.1"),
-                                                   ("--budget", "many", "argument --budget: 'many' is not a int")])
+                                                   ("--budget", "many",
+                                                    "argument --budget: 'many' is not a whole number")])
 def test_run_fsa_refuses_a_bad_flag_in_one_line(flag: str, value: str, fragment: str) -> None:
     done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), flag, value], capture_output=True,
                           text=True, timeout=60)
