@@ -136,6 +136,19 @@ class Roscore:
         if self.proc is not None:
             stop_group(self.proc, timeout)
             self.proc = None
+        # A roscore that failed at start may already be gone, leaving the rosout it launched in a
+        # session of its own: find what logs under this roscore's log folder and end it.
+        marker = f"__log:={self.env['ROS_LOG_DIR']}/"
+        left = []
+        for proc in psutil.process_iter(["cmdline"]):
+            if any(arg.startswith(marker) for arg in proc.info["cmdline"] or ()):
+                left.append(proc)
+        for proc in left:
+            try:
+                proc.kill()
+            except psutil.Error:
+                pass
+        psutil.wait_procs(left, timeout=timeout)
 
 
 @contextmanager
