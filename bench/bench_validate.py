@@ -9,12 +9,8 @@ with the wall time, to bench/results/validate-<task>-<trials>.json.
 from __future__ import annotations
 
 import argparse
-import json
-import subprocess
-import sys
-import time
 from pathlib import Path
-from record import write_result
+from record import run_json, write_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,16 +22,11 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--seed", type=int, default=1)
     args = parser.parse_args()
-    started = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "fsa_evolve", "validate", args.fsa, "--trials", str(args.trials),
-                           "--workers", str(args.workers), "--seed", str(args.seed), "--json"],
-                          capture_output=True, text=True)
-    wall = time.perf_counter() - started
-    if done.returncode != 0:
-        print(done.stderr, file=sys.stderr)
-        return done.returncode
-    report = json.loads(done.stdout)
-    report["bench_wall_seconds"] = round(wall, 1)
+    report = run_json(["validate", args.fsa, "--trials", str(args.trials), "--workers", str(args.workers),
+                       "--seed", str(args.seed)])
+    if report is None:
+        return 1
+    wall = report["bench_wall_seconds"]
     out = ROOT / "bench" / "results" / f"validate-{report['task']}-{args.trials}.json"
     write_result(out, report)
     per_trial = report["trial_wall_seconds"]

@@ -57,3 +57,18 @@ def write_result(path: str | Path, data: dict[str, Any], argv: list[str] | None 
     path.parent.mkdir(parents=True, exist_ok=True)
     write_atomic(path, json.dumps({**provenance(argv), **data}, indent=1) + "\n")
     return path
+
+
+def run_json(args: list[str]) -> dict[str, Any] | None:
+    """``fsa-evolve ARGS --json`` as a subprocess (as a user runs it): its report, with the wall
+    time as ``bench_wall_seconds``; None (its error printed) if it failed."""
+    import time
+
+    started = time.perf_counter()
+    done = subprocess.run([sys.executable, "-m", "fsa_evolve", *args, "--json"], capture_output=True, text=True)
+    if done.returncode != 0:
+        print(done.stderr, file=sys.stderr)
+        return None
+    report = json.loads(done.stdout)
+    report["bench_wall_seconds"] = round(time.perf_counter() - started, 1)
+    return report

@@ -15,55 +15,7 @@ from typing import Iterator
 
 import psutil
 
-
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def stop_group(proc: subprocess.Popen, timeout: float = 10) -> None:
-    """SIGINT the process group (ROS shuts down cleanly on it), then SIGKILL what is left,
-    including descendants in sessions of their own (roslaunch starts every node, rosmaster
-    and rosout with setsid, so they are not in its group)."""
-    try:
-        descendants = psutil.Process(proc.pid).children(recursive=True)
-    except psutil.Error:
-        descendants = []
-    if proc.poll() is None:
-        for sig, wait in ((signal.SIGINT, timeout), (signal.SIGKILL, timeout)):
-            try:
-                os.killpg(proc.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                proc.wait(timeout=wait)
-                break
-            except subprocess.TimeoutExpired:
-                continue
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)  # children that outlived their leader
-    except ProcessLookupError:
-        pass
-    for child in descendants:  # the same processes (psutil checks their start times), if still there
-        try:
-            child.kill()
-        except psutil.Error:
-            pass
-    psutil.wait_procs(descendants, timeout=timeout)
-
-
-def master_is_up(uri: str) -> bool:
-    proxy = xmlrpc.client.ServerProxy(uri)
-    old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(1.0)
-    try:
-        code, _, _ = proxy.getSystemState("/fsa_evolve_test")
-        return code == 1
-    except (OSError, xmlrpc.client.Error):
-        return False
-    finally:
-        socket.setdefaulttimeout(old)
+from fsa_evolve.ros.processes import free_port, master_is_up, stop_group, stop_logged_under  # noqa: F401
 
 
 class RoscoreFailed(RuntimeError):
@@ -137,18 +89,8 @@ class Roscore:
             stop_group(self.proc, timeout)
             self.proc = None
         # A roscore that failed at start may already be gone, leaving the rosout it launched in a
-        # session of its own: find what logs under this roscore's log folder and end it.
-        marker = f"__log:={self.env['ROS_LOG_DIR']}/"
-        left = []
-        for proc in psutil.process_iter(["cmdline"]):
-            if any(arg.startswith(marker) for arg in proc.info["cmdline"] or ()):
-                left.append(proc)
-        for proc in left:
-            try:
-                proc.kill()
-            except psutil.Error:
-                pass
-        psutil.wait_procs(left, timeout=timeout)
+        # session of its own: end what logs under this roscore's log folder.
+        stop_logged_under(self.env["ROS_LOG_DIR"], timeout)
 
 
 @contextmanager

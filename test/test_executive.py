@@ -291,52 +291,6 @@ def test_the_reach_fsa_runs_against_drake_skill_servers(tmp_path: Path) -> None:
     assert seen["finished"] and seen["outcome"] == "succeeded", seen
 
 
-PR2_FSA = """\
-format: fsa_evolve/skill_fsa
-version: 1
-task: reach
-start: forward_1
-outcomes: [succeeded, failed]
-states:
-  forward_1:
-    skill: move_base
-    params: [0.75, 0.5]
-    transitions: {succeeded: back_1, failed: failed, collided: failed}
-  back_1:
-    skill: move_base
-    params: [0.25, 0.5]
-    transitions: {succeeded: succeeded, failed: look_1, collided: failed}
-  look_1:
-    skill: detect
-    params: []
-    transitions: {succeeded: succeeded, failed: failed}
-"""
-FAKE = ROOT / "test" / "rostest" / "fake_move_base.py"
-
-
-def test_the_pr2_backend_drives_the_base_through_move_base_and_serves_nothing_it_cannot_do(tmp_path: Path) -> None:
-    with_detect = tmp_path / "pr2_detect.yaml"
-    with_detect.write_text(PR2_FSA)
-    base_only = tmp_path / "pr2.yaml"
-    base_only.write_text(PR2_FSA.replace("failed: look_1", "failed: failed").split("  look_1:")[0])
-    with roscore(tmp_path / "ros") as env:
-        fake = subprocess.Popen([sys.executable, str(FAKE)], env=env, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, start_new_session=True)
-        try:
-            with node(env, "skill_server.py", "_backend:=pr2"), node(env, "executive.py"):
-                # detect has no pr2 adapter: refused before the base moves (no goal reaches move_base)
-                refused = check(env, "run", str(with_detect))
-                seen = check(env, "run", str(base_only))
-                goals = subprocess.run(["rostopic", "echo", "-n", "1", "/fake_move_base/goals"], env=env,
-                                       capture_output=True, text=True, timeout=30).stdout
-        finally:
-            stop_group(fake)
-    assert refused["trace"] == [] and "detect" in refused["reason"], refused
-    # forward 0.75 of [-0.6, 0.6] is +0.3 m: succeeded; then 0.25 is -0.3 m: the fake aborts it
-    assert seen["trace"] == ["forward_1:succeeded", "back_1:failed"] and seen["outcome"] == "failed", seen
-    assert "data: \"2 base_link -0.300 0.000\"" in goals, goals  # the second goal was the last: none before
-
-
 def test_robot_launch_runs_an_fsa_loaded_onto_the_parameter_server(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
         subprocess.run(["rosparam", "load", str(REACH), "/executive/fsa"], env=env, check=True, timeout=30)

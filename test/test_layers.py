@@ -14,7 +14,7 @@ PACKAGE = ROOT / "src" / "fsa_evolve"
 SHARED = {"fsa_evolve", "fsa_evolve.errors", "fsa_evolve.atomic", "fsa_evolve.inputs", "fsa_evolve.streams",
           "fsa_evolve.executors", "fsa_evolve.figures", "fsa_evolve.paths"}
 COMMAND_LINE = {"fsa_evolve.cli", "fsa_evolve.__main__"}  # assembles both parts and the Drake and ROS layers
-MIDDLEWARE = ("rospy", "rosgraph", "actionlib", "pydrake")
+MIDDLEWARE = ("rospy", "rosgraph", "actionlib", "tf2_ros", "pydrake")
 
 
 def part(module: str) -> str:
@@ -34,7 +34,7 @@ ALLOWED = {
     "core": ({"shared", "core"}, ()),
     "swarm": ({"shared", "swarm"}, ()),
     "drake": ({"shared", "core", "drake"}, ("pydrake",)),
-    "ros": ({"shared", "core", "swarm", "drake", "ros"}, ("rospy", "rosgraph", "actionlib")),
+    "ros": ({"shared", "core", "swarm", "drake", "ros"}, ("rospy", "rosgraph", "actionlib", "tf2_ros")),
     "command line": ({"shared", "core", "swarm", "drake", "ros", "command line"}, ()),
 }
 

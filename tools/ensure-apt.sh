@@ -8,6 +8,7 @@ packages=(
   libstd-msgs-dev librostest-dev python3-venv cmake g++ make
   python3-actionlib python3-actionlib-msgs python3-geometry-msgs python3-move-base-msgs
   ros-actionlib-msgs libactionlib-msgs-dev
+  python3-sensor-msgs python3-trajectory-msgs python3-visualization-msgs python3-tf2-ros
   graphviz
 )
 missing=()

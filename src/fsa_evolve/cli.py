@@ -56,6 +56,16 @@ def _whole_number(minimum: int, meaning: str):
 _positive = _whole_number(1, "below 1")
 
 
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{value} is not a number above 0")
+    return value
+
+
 def _workers(text: str) -> int | str:
     try:
         return parse_workers(text)
@@ -67,6 +77,8 @@ def _add_workers(p: argparse.ArgumentParser, what: str = "evaluation processes")
     p.add_argument("--workers", type=_workers, default=1,
                    help=f"{what}; default 1; local:N for a Dask LocalCluster of N workers")
     p.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the jobs on this Dask cluster instead")
+
+
 _seed = _whole_number(0, "negative; seeds are 0 or more")
 
 
@@ -113,10 +125,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
-    p.add_argument("--odds", choices=("symbolic", "none"), default="symbolic",
+    p.add_argument("--odds", choices=("symbolic", "none"), default=None,
                    help="symbolic (default): Drake's push, grasp and place first draw the symbolic world's "
                         "odds (0.9, 0.6, 0.8), as evolution saw them; none: physics alone decides")
-    _add_workers(p, "simulation processes")
+    _add_workers(p, "simulation processes (with --backend ros: robot loops, each with its own roscore)")
+    p.add_argument("--backend", choices=("drake", "ros"), default="drake",
+                   help="drake (default): Drake-backed skills in-process, beside the symbolic simulator; ros: the "
+                        "executive runs the FSA through ROS, its skills driving the simulated PR2 through the "
+                        "robot's interfaces (odds: none unless --odds)")
+    p.add_argument("--compare", choices=("drake",),
+                   help="with --backend ros: run the in-process Drake backend on the same scenarios too and list "
+                        "where they disagree")
+    p.add_argument("--rate", type=_positive_float, default=4.0,
+                   help="with --backend ros: simulated seconds per second of the simulated robot; default 4")
     p.add_argument("--record", metavar="DIR", help="save PNG strips of the Drake simulations of the first trials")
     p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
                    help="how many trials --record draws; default 1")
@@ -345,6 +366,52 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 
+def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) -> int:
+    if args.record:
+        raise InputError("--record", "not with --backend ros (record the Drake backend's trials)")
+    if not isinstance(args.workers, int):
+        raise InputError("--workers", "with --backend ros: a number of robot loops on this machine")
+    from tqdm import tqdm
+
+    from fsa_evolve.ros.validate import validate_ros
+
+    odds = args.odds or "none"
+    with tqdm(desc="validate (ros)", unit="trial", total=args.trials, file=sys.stderr,
+              disable=not sys.stderr.isatty()) as bar, \
+            make_executor(args.workers if args.compare else 1) as executor:
+        def progress(done: int, total: int) -> None:
+            bar.update(done - bar.n)
+
+        report = validate_ros(task, args.fsa, fsa, trials=args.trials, seed=args.seed, budget=budget,
+                              workers=args.workers, rate=args.rate, compare=executor if args.compare else None,
+                              odds=odds, progress=progress)
+    report = {"fsa": args.fsa, **report}
+    if args.json:
+        print(json.dumps(report))
+        return 0
+    n = report["trials"]
+    low, high = report["success_rate_ci95"]
+    outcomes = ", ".join(f"{k} {v}" for k, v in report["outcomes"].items())
+    print(f"{args.fsa} on task '{task.name}' through ROS, {n} scenarios (seed {args.seed}), "
+          f"{report['ros_wall_seconds']:.0f} s on {report['workers']} robot loop(s) at rate {args.rate:g}:")
+    print(f"  ros       {report['success_rate']:.1%} ({report['successes']}/{n}), 95 % CI {low:.1%} to {high:.1%}; "
+          f"outcomes {outcomes}")
+    if args.compare:
+        low, high = report["drake_success_rate_ci95"]
+        outcomes = ", ".join(f"{k} {v}" for k, v in report["drake_outcomes"].items())
+        print(f"  drake     {report['drake_success_rate']:.1%} ({report['drake_successes']}/{n}), 95 % CI "
+              f"{low:.1%} to {high:.1%}; outcomes {outcomes} (odds {odds})")
+        disagreements = report["disagreements"]
+        print(f"  the backends disagree on {len(disagreements)} of {n} scenarios" + (":" if disagreements else ""))
+        for d in disagreements[:10]:
+            winner = "ros" if d["ros"] else "drake"
+            last = d["ros_events"][-1] if d["ros_events"] else d["ros_reason"] or "no robot event"
+            print(f"    trial {d['trial']}: only {winner} succeeded; the robot's last event: {last}")
+        if len(disagreements) > 10:
+            print(f"    ... {len(disagreements) - 10} more (see --json)")
+    return 0
+
+
 def cmd_reachability(args: argparse.Namespace) -> int:
     if not 0.005 <= args.step <= 0.5:
         raise InputError("--step", f"{args.step} m is outside 0.005 .. 0.5")
@@ -387,6 +454,11 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from fsa_evolve.drake.validate import factory, validate
 
     factory(task)  # a task without a Drake backend fails here, before any process starts
+    if args.backend == "ros":
+        return _validate_ros(args, task, fsa, budget)
+    if args.compare or args.rate != 4.0:
+        raise InputError("--compare" if args.compare else "--rate", "only with --backend ros")
+    args.odds = args.odds or "symbolic"
     if args.record:
         Path(args.record).mkdir(parents=True, exist_ok=True)
     from tqdm import tqdm

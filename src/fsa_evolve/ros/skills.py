@@ -2,21 +2,23 @@
 
 Backends: ``symbolic`` (the offline world) or ``drake`` (the Drake-backed world of
 ``fsa-evolve validate``): the same skill functions and specs, so the whole robot loop runs
-on a machine without a robot. ``pr2``: the real robot's adapters, and only the skills that
-have one (``PR2_SKILLS``): ``move_base`` sends a MoveBaseGoal (the relative motion, in
-``~base_frame``, default base_link) to the standard ``move_base`` action (``~move_base_action``)
-and maps SUCCEEDED to succeeded, ABORTED or REJECTED to failed. A skill without an adapter is
-not served, so the executive refuses an FSA that needs it before anything moves.
+on a machine without a robot. ``ros``: the manipulation skills on a robot, through its
+standard interfaces only (``fsa_evolve.ros.robot``; ``fsa_evolve.drake.robot_skills`` plans
+and decides): ``~robot`` holds the interfaces' names and tolerances over those of
+``config/robots/pr2.yaml``. The simulated PR2 (``sim_robot.launch``) provides them all.
 
 Each skill is served with ``fsa_evolve.ros.serve_skill`` (see its contract): its spec on the
 parameter server at ``/skills/<name>``, which is how the executive checks an FSA against
-what is actually served. ``~reset`` (ResetWorld) draws a new scenario.
+what is actually served. ``~reset`` (ResetWorld) draws a new scenario (symbolic, drake) or
+forgets what the robot has seen and holds (ros); ``~events`` (std_msgs/String) tells what
+the ros backend's skills did and saw, one line each.
 
 Parameters: ``~task`` (reach; ``package.module:factory`` for a task of one's own, looked for
 in ``~base_dir`` too), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
-skill noise (seed, 12, 1)), ``~delay`` (0 s: extra time each skill takes, as a real one would),
-``~skills`` (default: every skill of the task's world, ``Task.all_skills``, but ``fsa:`` ones,
-which the executive runs itself, plus the skills those call).
+skill noise (seed, 12, 1); the ros backend's IK restarts (seed, 6, trial, 2)), ``~delay``
+(0 s: extra time each skill takes, as a real one would), ``~skills`` (default: every skill of
+the task's world, ``Task.all_skills``, but ``fsa:`` ones, which the executive runs itself,
+plus the skills those call), ``~robot`` (ros).
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ import threading
 import time
 from typing import Any, Callable
 
-import actionlib
 import rospy
+from std_msgs.msg import String
 
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.ros.serve import ServedFunction, SkillContext, serve_skill, spin
@@ -38,8 +40,10 @@ from fsa_evolve.runtime import PREFIX
 from fsa_evolve.tasks import DEFAULT_TASK, get_task
 
 SERVE_STREAM = Stream.SKILL_SERVER
-BACKENDS = ("symbolic", "drake", "pr2")
-PR2_SKILLS = ("move_base",)  # the skills with an adapter on the real robot
+# The skills the ros backend drives a robot with (select only writes the blackboard).
+ROBOT_SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp",
+                "place", "open_gripper")
+BACKENDS = ("symbolic", "drake", "ros")
 
 
 class SkillServer:
@@ -53,10 +57,12 @@ class SkillServer:
             raise InputError("~backend", f"{self.backend!r} is not one of {', '.join(BACKENDS)}")
         self.delay = float(get_param("~delay", 0.0))
         wanted = get_param("~skills", None)
-        if self.backend == "pr2":
-            self.move_base = Pr2MoveBase(str(get_param("~move_base_action", "move_base")),
-                                         str(get_param("~base_frame", "base_link")),
-                                         float(get_param("~move_base_timeout", 60.0)))
+        self.robot = None
+        if self.backend == "ros":
+            from fsa_evolve.ros.robot import RosRobot, robot_params
+
+            self.robot = RosRobot(robot_params(get_param("~robot", {})))
+            self.events = rospy.Publisher("~events", String, queue_size=100)
         # Every skill of the task's world but fsa: ones (the executive runs those itself), and
         # what the task's fsa: skills call.
         served = {s.name: s for s in self.task.all_skills.skills.values() if not s.name.startswith(PREFIX)}
@@ -65,12 +71,11 @@ class SkillServer:
             if isinstance(inner, SkillLibrary):
                 served.update({s.name: s for s in inner.skills.values() if s.name not in served})
         served = list(served.values())
-        if self.backend == "pr2":
-            missing = sorted(set(wanted or ()) - set(PR2_SKILLS))
-            if missing:
-                raise InputError("~skills", f"the pr2 backend has no adapter for {missing[0]!r}; it serves "
-                                 + ", ".join(PR2_SKILLS))
-            served = [s for s in served if s.name in PR2_SKILLS]
+        if self.backend == "ros":
+            unknown = sorted({s.name for s in served} - set(ROBOT_SKILLS))
+            if unknown:
+                raise InputError("~task", f"the ros backend has no robot skill {unknown[0]!r}; it has "
+                                 + ", ".join(ROBOT_SKILLS))
         if wanted:
             unknown = sorted(set(wanted) - {s.name for s in served})
             if unknown:
@@ -79,17 +84,24 @@ class SkillServer:
             served = [s for s in served if s.name in wanted]
         self.skills = {s.name: s for s in served}
         self.lock = threading.Lock()  # one skill acts on the world at a time
-        self.reset(int(get_param("~seed", 1)))
+        self.reset(int(get_param("~seed", 1)), int(get_param("~trial", 0)))
         for skill in self.skills.values():
             serve_skill(skill.spec, self._function(skill), backend=self.backend, lock=self.lock)
-        rospy.Service("~reset", ResetWorld, lambda req: ResetWorldResponse(scenario=self.reset(req.seed)))
+        rospy.Service("~reset", ResetWorld,
+                      lambda req: ResetWorldResponse(scenario=self.reset(req.seed, req.trial)))
 
-    def reset(self, seed: int) -> str:
+    def reset(self, seed: int, trial: int = 0) -> str:
         make = self.task.make_world
         with self.lock:
-            if self.backend == "pr2":
-                self.world, self.rng = None, make_rng(seed, SERVE_STREAM, 1)
-                return "the real robot: no scenario to draw"
+            if self.backend == "ros":
+                from fsa_evolve.drake.robot_skills import RobotWorld
+                from fsa_evolve.drake.validate import factory
+
+                names = [t.name for t in factory(self.task, "~task").make_scenario(make_rng(seed, SERVE_STREAM, 0)).things]
+                self.world = RobotWorld(self.robot, names, make_rng(seed, Stream.VALIDATE, trial, 2),
+                                        effort=float(self.robot.p["gripper_effort"]))
+                self.rng = make_rng(seed, SERVE_STREAM, 1)
+                return f"the robot, seed {seed}, trial {trial}: objects {', '.join(names)}"
             if self.backend == "drake":
                 from fsa_evolve.drake.validate import factory
                 from fsa_evolve.drake.world import DrakeWorld
@@ -110,44 +122,21 @@ class SkillServer:
         def run(values: tuple[float, ...], board: dict, context: SkillContext) -> str:
             if self.delay:
                 context.sleep(self.delay)
-            if self.backend == "pr2":
-                return self.move_base(values, context)
-            return skill.run(values, self.world, board, self.rng)
+            if self.robot is None:
+                return skill.run(values, self.world, board, self.rng)
+            self.robot.check = context.check
+            world = self.world
+            seen, before, started = len(world.events), dict(world.seconds), time.perf_counter()
+            try:
+                return skill.run(values, world, board, self.rng)
+            finally:
+                for line in world.events[seen:]:
+                    self.events.publish(String(data=line))
+                spent = {k: v - before.get(k, 0.0) for k, v in world.seconds.items() if v - before.get(k, 0.0) > 0}
+                self.events.publish(String(data=f"{skill.name} took {time.perf_counter() - started:.3f} s: " + ", ".join(
+                    f"{k} {v:.3f} s" for k, v in sorted(spent.items()))))
 
         return run
-
-
-class Pr2MoveBase:
-    """The pr2 backend's move_base skill: a relative motion as a MoveBaseGoal."""
-
-    def __init__(self, action: str, frame: str, timeout: float) -> None:
-        from move_base_msgs.msg import MoveBaseAction
-
-        self.client = actionlib.SimpleActionClient(action, MoveBaseAction)
-        self.action, self.frame, self.timeout = action, frame, timeout
-
-    def __call__(self, values: tuple[float, ...], context: SkillContext) -> str:
-        from actionlib_msgs.msg import GoalStatus
-        from move_base_msgs.msg import MoveBaseGoal
-
-        if not self.client.wait_for_server(rospy.Duration(5.0)):
-            raise SkillNotConfigured(f"move_base: no action server at '{self.action}' (is move_base running?)")
-        goal = MoveBaseGoal()
-        goal.target_pose.header.frame_id = self.frame
-        goal.target_pose.header.stamp = rospy.Time.now()
-        goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = values
-        goal.target_pose.pose.orientation.w = 1.0
-        self.client.send_goal(goal)
-        deadline = time.monotonic() + self.timeout
-        while not self.client.wait_for_result(rospy.Duration(0.05)):
-            if context.preempted() or time.monotonic() > deadline:
-                self.client.cancel_goal()
-                return "failed"
-        return "succeeded" if self.client.get_state() == GoalStatus.SUCCEEDED else "failed"
-
-
-class SkillNotConfigured(FsaEvolveError):
-    pass
 
 
 def main() -> int:

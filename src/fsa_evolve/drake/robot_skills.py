@@ -1,0 +1,342 @@
+"""The manipulation skills on a robot: planned with the PR2's model, decided from what the robot reports.
+
+``RobotWorld`` answers the skills' ``Physics`` questions (``fsa_evolve.tasks.manipulation``)
+through a ``Robot``: an arm that follows joint trajectories and says whether it got there,
+a gripper, a base, a perception that reports objects. ``fsa_evolve.ros.robot.RosRobot``
+is one, through standard ROS interfaces; ``DirectRobot`` drives a ``RobotSim`` in-process.
+Nothing here reads a simulator's state: each outcome comes from the robot's reports.
+
+- ``detect``: the objects perception reports (the table among them), in the base frame.
+- ``move_base``: the base's own verdict (done, aborted, or stopped short: collided).
+- ``check_reachable``: IK on the robot model for the pose seen, the table where perception
+  put it, starting from the arm's current joints (then the same restarts as the Drake skills).
+- ``push``: the Drake skill's straight stroke, with a way in from above and a way out;
+  succeeded if the arm got there and the object moved ``MIN_PUSH`` forward and stands upright,
+  judged from ``LOOKS`` detections averaged before the stroke and as many after it.
+- ``grasp``: down onto the object with the hand open, close, lift; succeeded if the arm got
+  there and the fingers, after the lift, are still held apart by something.
+- ``place``: from where the hand is, over the other object, down, open, up; succeeded if the
+  object, seen again, rests on (in) the other one.
+
+A motion to the first point of a path goes in joint space (``JOINT_SPEED``); the paths come
+in from above (``CLEARANCE_ABOVE``), so that joint motion happens over the objects.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Iterator, Protocol, Sequence
+
+import numpy as np
+
+from fsa_evolve.drake.physics import TIPPED, Item, _path_from, _tilt, cartesian_path
+from fsa_evolve.drake.pr2 import RigidTransform, RotationMatrix, TableSpec
+from fsa_evolve.drake.reachability import APPROACH_TOLERANCE, IK_SEEDS, ObjectSpec, kinematics, tool_target
+from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, MIN_PUSH, RobotSim, table_seen
+from fsa_evolve.errors import FsaEvolveError
+from fsa_evolve.tasks.manipulation import (GRASP_APPROACH, GRIPPER_MAX, PUSH_BACKOFF, TABLE_HEIGHT, carry_height,
+                                           grip_height, release_height)
+
+JOINT_SPEED = 0.8  # rad/s of the joint that moves furthest, on the way to a path's first point
+CLEARANCE_ABOVE = 0.15  # metres above a path's first point from which the arm comes down
+PUSH_SPEED = 0.10  # m/s, as the Drake push
+SPEED = 0.15  # m/s along other paths, as the Drake grasp and place
+HELD_GAP = 0.005  # metres between the fingers that mean something is held
+LOOKS = 3  # detections averaged to judge a push, or tried to see the result of a place
+
+
+class RobotLost(FsaEvolveError):
+    """The robot stopped answering (no joint states): the skill cannot go on."""
+
+
+@dataclass(frozen=True)
+class Seen:
+    """An object as perception reported it, in the base frame (``base_footprint``)."""
+
+    kind: str
+    size: tuple[float, float, float]
+    position: tuple[float, float, float]
+    rotation: np.ndarray
+
+    def pose(self) -> RigidTransform:
+        return RigidTransform(RotationMatrix(self.rotation), list(self.position))
+
+
+class Robot(Protocol):
+    """What the skills need of a robot. Joint order: ``ARM_JOINTS`` (torso, then the arm)."""
+
+    def arm_joints(self) -> np.ndarray: ...
+    def follow(self, times: Sequence[float], points: np.ndarray) -> str: ...  # reached | stalled
+    def grip(self, gap: float, effort: float) -> float: ...  # the gap once the fingers stop
+    def detect(self) -> dict[str, Seen] | None: ...  # None: nothing reported
+    def move_base(self, dx: float, dy: float) -> str: ...  # succeeded | failed | collided
+
+
+class RobotWorld:
+    """``Physics`` through a ``Robot`` (see the module's docstring)."""
+
+    def __init__(self, robot: Robot, names: Sequence[str], ik_rng: np.random.Generator, *,
+                 effort: float = 50.0) -> None:
+        self.robot = robot
+        self._names = tuple(names)
+        self.ik_rng = ik_rng
+        self.effort = effort
+        self.held: str | None = None
+        self.seen: dict[str, Seen] = {}  # the last report of each object, the table among them
+        self.scenario = None  # a robot has no scenario: it has what it sees
+        self.events: list[str] = []
+        self.seconds: Counter[str] = Counter()  # wall time spent planning and waiting on the robot, by kind
+
+    def names(self) -> tuple[str, ...]:
+        return self._names
+
+    @contextmanager
+    def _timed(self, kind: str) -> Iterator[None]:
+        started = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.seconds[kind] += time.perf_counter() - started
+
+    # --- perception --------------------------------------------------------------------------
+    def _follow(self, times: Sequence[float], points: np.ndarray) -> str:
+        with self._timed("arm"):
+            return self.robot.follow(times, points)
+
+    def _grip(self, gap: float, effort: float) -> float:
+        with self._timed("gripper"):
+            return self.robot.grip(gap, effort)
+
+    def _look(self) -> dict[str, Seen] | None:
+        with self._timed("detect"):
+            seen = self.robot.detect()
+        if seen:
+            self.seen.update(seen)
+        return seen
+
+    def observe(self, rng: np.random.Generator) -> dict[str, tuple[float, float]] | None:
+        seen = self._look()
+        if not seen:
+            return None
+        return {name: (s.position[0], s.position[1]) for name, s in seen.items() if name in self._names}
+
+    def table(self) -> TableSpec:
+        """The table as last seen (1 cm steps, so IK models are shared), or the task's default."""
+        table = self.seen.get("table")
+        if table is None:
+            return TableSpec(height=TABLE_HEIGHT)
+        near = table.position[0] - table.size[0] / 2
+        return TableSpec(height=round(table.position[2] + table.size[2] / 2, 3), near_x=round(near, 2))
+
+    def _item(self, name: str) -> Item:
+        s = self.seen.get(name)
+        if s is None:
+            return Item()
+        return Item(depth=s.size[0], width=s.size[1], height=s.size[2], kind=s.kind)
+
+    # --- base --------------------------------------------------------------------------------
+    def move_base(self, dx: float, dy: float, rng: np.random.Generator) -> str:
+        with self._timed("base"):
+            return self.robot.move_base(dx, dy)
+
+    # --- arm ---------------------------------------------------------------------------------
+    def reachable(self, mode: str, name: str, bx: float, by: float, rng: np.random.Generator) -> bool:
+        table = self.table()
+        thing = self._item(name)
+        p_BT, axis = tool_target(mode, bx, by, table,
+                                 ObjectSpec(depth=thing.depth, width=thing.width, height=thing.height))
+        kin = kinematics(table)
+        now = self.robot.arm_joints()
+        with self._timed("plan"):
+            return kin.ik(p_BT, x_axis_B=axis, angle_tolerance=APPROACH_TOLERANCE, initial_guess=now,
+                          seeds=kin.random_seeds(IK_SEEDS, rng=self.ik_rng)).reachable
+
+    def _path(self, corners: list[list[float]], axis: list[float], speeds: Sequence[float],
+              after: Sequence[Sequence[float]] = (), way_in: bool = True
+              ) -> tuple[list[float], np.ndarray, list[float]] | None:
+        """A trajectory (times, joint points) from the arm's joints along ``corners`` and then
+        ``after``, and the time each of ``corners`` is reached; None if IK finds no path.
+
+        ``corners`` are planned as the Drake skills plan them (the same IK path); the way in
+        comes down onto the first from ``CLEARANCE_ABOVE`` higher (unless not ``way_in``), planned
+        back up from it, and the arm goes there in joint space (``JOINT_SPEED``); ``after``
+        continues from the last.
+        Straight lines run at ``speeds[i]`` into corner ``i + 1`` (of ``corners``, then ``after``).
+        """
+        now = self.robot.arm_joints()
+        with self._timed("plan"):
+            kin = kinematics(self.table())
+            path = cartesian_path(kin, corners, axis)
+            if path is None:
+                return None
+            above = [corners[0][0], corners[0][1], corners[0][2] + CLEARANCE_ABOVE]
+            way_in = _path_from(kin, path[0][0], [corners[0], above], axis, 0.025) if way_in else None
+            if after:
+                way_out = _path_from(kin, path[-1][-1], [corners[-1], *after], axis, 0.025)
+                if way_out is not None:
+                    path = path + way_out[1:]
+        down = [q for segment in way_in for q in segment][::-1][:-1] if way_in is not None else []
+        first = down[0] if down else path[0][0]
+        times = [0.0, max(0.5, float(np.max(np.abs(first - now))) / JOINT_SPEED)]
+        points = [now, first]
+        if down:  # the first point of the way down is the joint motion's end
+            seconds = max(0.3, CLEARANCE_ABOVE / SPEED)
+            t0 = times[-1]
+            for k, q in enumerate([*down[1:], path[0][0]], start=1):
+                times.append(t0 + seconds * k / len(down))
+                points.append(q)
+        at = [times[-1]]
+        all_corners = [*corners, *after][: len(path)]
+        for i, segment in enumerate(path[1:], start=1):
+            length = float(np.linalg.norm(np.subtract(all_corners[i], all_corners[i - 1])))
+            seconds = max(0.3, length / speeds[i - 1])
+            t0 = times[-1]
+            for k, q in enumerate(segment, start=1):
+                times.append(t0 + seconds * k / len(segment))
+                points.append(q)
+            at.append(times[-1])
+        return times, np.array(points), at
+
+    def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
+        if self.held is not None:
+            return "failed"
+        table, thing = self.table(), self._item(name)
+        contact, axis = tool_target("push", *aim, table, thing)
+        start = np.subtract(contact, [PUSH_BACKOFF, 0.0, 0.0])
+        end = np.add(contact, [distance + 0.01, 0.0, 0.0])
+        back = end - [0.05, 0.0, 0.0]
+        plan = self._path([list(start), list(end)], axis, (PUSH_SPEED, SPEED, SPEED),
+                          after=[list(back), list(back + [0, 0, CLEARANCE_ABOVE])])
+        if plan is None:
+            self.events.append("push: no collision-free IK path")
+            return "failed"
+        before = self._average(name)  # where it stands now, looked at LOOKS times
+        outcome = self._follow(*plan[:2])
+        self.events.append(f"push: the arm {outcome}")
+        if outcome != "reached":
+            return "failed"
+        after = self._average(name)
+        if after is None or before is None:
+            self.events.append(f"push: {name} not seen {'after' if before is not None else 'before'} the push")
+            return "failed"
+        moved = after.position[0] - before.position[0]
+        tilt = _tilt(after.pose())
+        self.events.append(f"push: {name} moved {moved * 100:.1f} cm, tilted {np.degrees(tilt):.0f} degrees")
+        return "succeeded" if moved >= MIN_PUSH and tilt <= TIPPED else "failed"
+
+    def _look_for(self, name: str) -> Seen | None:
+        for _ in range(LOOKS):
+            seen = self._look()
+            if seen and name in seen:
+                return seen[name]
+        return None
+
+    def _average(self, name: str) -> Seen | None:
+        """``name`` as seen in ``LOOKS`` detections, its position averaged (None if never seen)."""
+        sightings = [seen[name] for seen in (self._look() for _ in range(LOOKS)) if seen and name in seen]
+        if not sightings:
+            return None
+        last = sightings[-1]
+        return Seen(last.kind, last.size, tuple(np.mean([s.position for s in sightings], axis=0)), last.rotation)
+
+    def grasp(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
+        thing = self._item(name)
+        if self.held is not None or thing.width > GRIPPER_MAX:
+            return "failed"
+        grip_z = grip_height(thing.height, self.table().height)
+        carry_z = carry_height(thing.height, 0.0, self.table().height)
+        above = grip_z + GRASP_APPROACH
+        corners = [[*aim, above], [*aim, grip_z], [*aim, carry_z]]
+        plan = self._path(corners, [0.0, 0.0, -1.0], (SPEED, SPEED))
+        if plan is None:
+            self.events.append("grasp: no collision-free IK path")
+            return "failed"
+        times, points, at = plan
+        self._grip(GRIPPER_MAX_GAP, self.effort)
+        stop = times.index(at[1]) + 1
+        if self._follow(times[:stop], points[:stop]) != "reached":
+            self.events.append("grasp: the arm did not reach the grip")
+            return "failed"
+        squeezed = self._grip(0.0, self.effort)
+        lift = [t - times[stop - 1] for t in times[stop - 1:]]
+        if self._follow(lift, points[stop - 1:]) != "reached":
+            self.events.append("grasp: the arm did not reach the lift")
+            return "failed"
+        gap = self._grip(0.0, self.effort)
+        self.events.append(f"grasp: fingers {squeezed * 100:.1f} cm apart on the squeeze, {gap * 100:.1f} cm lifted")
+        if gap <= HELD_GAP:
+            return "failed"
+        self.held = name
+        return "succeeded"
+
+    def place(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
+        top = self.held
+        if top is None or top == name:
+            return "failed"
+        t, b = self._item(top), self._item(name)
+        table = self.table()
+        carry_z = carry_height(t.height, b.height, table.height)
+        release_z = release_height(t.height, b.kind, b.height, table.height, b.wall)
+        hand = kinematics(table).fk(self.robot.arm_joints(), frame="base_footprint").translation()
+        corners = [[hand[0], hand[1], carry_z], [*aim, carry_z], [*aim, release_z], [*aim, release_z + GRASP_APPROACH]]
+        plan = self._path(corners, [0.0, 0.0, -1.0], (SPEED,) * 4,
+                          after=[[*aim, release_z + GRASP_APPROACH + CLEARANCE_ABOVE]], way_in=False)
+        if plan is None:
+            self.events.append("place: no collision-free IK path")
+            return "failed"
+        times, points, at = plan
+        stop = times.index(at[2]) + 1
+        reached = self._follow(times[:stop], points[:stop])
+        self._grip(GRIPPER_MAX_GAP, self.effort)  # let go, there or where the arm stopped
+        self.held = None
+        if reached != "reached":
+            self.events.append("place: the arm did not reach the release")
+            return "failed"
+        self._follow([t - times[stop - 1] for t in times[stop - 1:]], points[stop - 1:])
+        upper, lower = self._look_for(top), self._look_for(name)
+        if upper is None or lower is None:
+            self.events.append("place: the objects were not both seen after the place")
+            return "failed"
+        ok = b.holds(lower.pose(), t, upper.pose())
+        self.events.append(f"place: {top} {'rests on' if ok else 'is not on'} {name}")
+        return "succeeded" if ok else "failed"
+
+    def release(self) -> None:
+        self._grip(GRIPPER_MAX_GAP, self.effort)
+        self.held = None
+
+
+class DirectRobot:
+    """A ``Robot`` that drives a ``RobotSim`` in this process (for tests and comparisons): the
+    same decisions the ROS robot makes from its topics, taken from the simulation's reports."""
+
+    def __init__(self, sim: RobotSim, tolerance: float = 0.05, max_seconds: float = 60.0) -> None:
+        self.sim = sim
+        self.tolerance = tolerance
+        self.max_seconds = max_seconds
+
+    def arm_joints(self) -> np.ndarray:
+        return self.sim.q.copy()
+
+    def follow(self, times: Sequence[float], points: np.ndarray) -> str:
+        self.sim.command_arm(times, points)
+        self.sim.advance(times[-1] + 1.0)
+        return "reached" if np.max(np.abs(self.sim.q - points[-1])) <= self.tolerance else "stalled"
+
+    def grip(self, gap: float, effort: float) -> float:
+        self.sim.command_gripper(gap, effort)
+        self.sim.advance(2.0)
+        return self.sim.gap()
+
+    def detect(self) -> dict[str, Seen] | None:
+        seen = self.sim.detect()
+        return {d.name: Seen(d.kind, d.size, d.position, d.rotation) for d in seen + [table_seen(self.sim)]} \
+            if seen else None
+
+    def move_base(self, dx: float, dy: float) -> str:
+        result = self.sim.move_base(dx, dy)
+        return {"aborted": "failed"}.get(result.outcome, result.outcome)
+
