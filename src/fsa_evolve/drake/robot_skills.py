@@ -10,7 +10,7 @@ Nothing here reads a simulator's state: each outcome comes from the robot's repo
 - ``move_base``: the base's own verdict (done, aborted, or stopped short: collided).
 - ``check_reachable``: IK on the robot model for the pose seen, the table where perception
   put it, starting from the arm's current joints (then the same restarts as the Drake skills).
-- ``push``: the Drake skill's straight stroke, with a way in from above and a way out;
+- ``push``: the Drake skill's straight stroke with the fingers closed, a way in from above and a way out;
   succeeded if the arm got there and the object moved ``MIN_PUSH`` forward and stands upright,
   judged from ``LOOKS`` detections averaged before the stroke and as many after it.
 - ``grasp``: down onto the object with the hand open, close, lift; succeeded if the arm got
@@ -43,9 +43,10 @@ from fsa_evolve.tasks.manipulation import (GRASP_APPROACH, GRIPPER_MAX, PUSH_BAC
 JOINT_SPEED = 0.8  # rad/s of the joint that moves furthest, on the way to a path's first point
 CLEARANCE_ABOVE = 0.15  # metres above a path's first point from which the arm comes down
 PUSH_SPEED = 0.10  # m/s, as the Drake push
+PUSH_DWELL = 0.5  # s the tool holds at the end of a stroke, as the Drake push's settling
 SPEED = 0.15  # m/s along other paths, as the Drake grasp and place
 HELD_GAP = 0.005  # metres between the fingers that mean something is held
-LOOKS = 3  # detections averaged to judge a push, or tried to see the result of a place
+LOOKS = 5  # detections averaged to judge a push, or tried to see the result of a place
 
 
 class RobotLost(FsaEvolveError):
@@ -73,6 +74,7 @@ class Robot(Protocol):
     def grip(self, gap: float, effort: float) -> float: ...  # the gap once the fingers stop
     def detect(self) -> dict[str, Seen] | None: ...  # None: nothing reported
     def move_base(self, dx: float, dy: float) -> str: ...  # succeeded | failed | collided
+    def odometry(self) -> tuple[float, float]: ...  # where the base is in its odometry frame
 
 
 class RobotWorld:
@@ -86,6 +88,7 @@ class RobotWorld:
         self.effort = effort
         self.held: str | None = None
         self.seen: dict[str, Seen] = {}  # the last report of each object, the table among them
+        self.seen_from: dict[str, tuple[float, float]] = {}  # the base's odometry at each report
         self.scenario = None  # a robot has no scenario: it has what it sees
         self.events: list[str] = []
         self.seconds: Counter[str] = Counter()  # wall time spent planning and waiting on the robot, by kind
@@ -115,6 +118,8 @@ class RobotWorld:
             seen = self.robot.detect()
         if seen:
             self.seen.update(seen)
+            where = self.robot.odometry()
+            self.seen_from.update({name: where for name in seen})
         return seen
 
     def observe(self, rng: np.random.Generator) -> dict[str, tuple[float, float]] | None:
@@ -124,11 +129,13 @@ class RobotWorld:
         return {name: (s.position[0], s.position[1]) for name, s in seen.items() if name in self._names}
 
     def table(self) -> TableSpec:
-        """The table as last seen (1 cm steps, so IK models are shared), or the task's default."""
+        """The table as last seen, moved by what the base did since (odometry), in 1 cm steps
+        (so IK models are shared); the task's default if never seen."""
         table = self.seen.get("table")
         if table is None:
             return TableSpec(height=TABLE_HEIGHT)
-        near = table.position[0] - table.size[0] / 2
+        then, now = self.seen_from["table"], self.robot.odometry()
+        near = table.position[0] - table.size[0] / 2 - (now[0] - then[0])
         return TableSpec(height=round(table.position[2] + table.size[2] / 2, 3), near_x=round(near, 2))
 
     def _item(self, name: str) -> Item:
@@ -155,7 +162,7 @@ class RobotWorld:
                           seeds=kin.random_seeds(IK_SEEDS, rng=self.ik_rng)).reachable
 
     def _path(self, corners: list[list[float]], axis: list[float], speeds: Sequence[float],
-              after: Sequence[Sequence[float]] = (), way_in: bool = True
+              after: Sequence[Sequence[float]] = (), way_in: bool = True, dwell: float = 0.0
               ) -> tuple[list[float], np.ndarray, list[float]] | None:
         """A trajectory (times, joint points) from the arm's joints along ``corners`` and then
         ``after``, and the time each of ``corners`` is reached; None if IK finds no path.
@@ -193,6 +200,9 @@ class RobotWorld:
         for i, segment in enumerate(path[1:], start=1):
             length = float(np.linalg.norm(np.subtract(all_corners[i], all_corners[i - 1])))
             seconds = max(0.3, length / speeds[i - 1])
+            if i == len(corners) and dwell > 0:  # the first line of ``after``: hold the last corner first
+                times.append(times[-1] + dwell)
+                points.append(points[-1])
             t0 = times[-1]
             for k, q in enumerate(segment, start=1):
                 times.append(t0 + seconds * k / len(segment))
@@ -209,10 +219,11 @@ class RobotWorld:
         end = np.add(contact, [distance + 0.01, 0.0, 0.0])
         back = end - [0.05, 0.0, 0.0]
         plan = self._path([list(start), list(end)], axis, (PUSH_SPEED, SPEED, SPEED),
-                          after=[list(back), list(back + [0, 0, CLEARANCE_ABOVE])])
+                          after=[list(back), list(back + [0, 0, CLEARANCE_ABOVE])], dwell=PUSH_DWELL)
         if plan is None:
             self.events.append("push: no collision-free IK path")
             return "failed"
+        self._grip(0.0, self.effort)  # the fingers closed, as the Drake push has them: open, one would meet the table
         before = self._average(name)  # where it stands now, looked at LOOKS times
         outcome = self._follow(*plan[:2])
         self.events.append(f"push: the arm {outcome}")
@@ -339,4 +350,7 @@ class DirectRobot:
     def move_base(self, dx: float, dy: float) -> str:
         result = self.sim.move_base(dx, dy)
         return {"aborted": "failed"}.get(result.outcome, result.outcome)
+
+    def odometry(self) -> tuple[float, float]:
+        return self.sim.truth.rx, self.sim.truth.ry  # the simulated base's odometry is exact
 

@@ -15,7 +15,7 @@ What it uses, all named by parameters (``config/robots/pr2.yaml`` holds the PR2'
 - ``detections`` (visualization_msgs/MarkerArray: ``ns`` the object's name, ``text`` its
   kind, the marker's scale its size) requested with ``detection_request`` (std_msgs/Empty):
   the first array after a request, within ``detection_timeout``, is transformed with tf2 into
-  ``base_frame``; an empty one, or none, is a miss;
+  ``base_frame``; an empty one, or none while the joint states still come, is a miss;
 - ``move_base_action`` (move_base_msgs/MoveBaseAction), the goal in ``goal_frame``: succeeded
   is succeeded; otherwise ``collided`` if the base moved at least ``collided_min_motion``
   toward the goal (``odom_frame`` -> ``base_frame`` on /tf), else failed.
@@ -180,6 +180,7 @@ class RosRobot:
             if got is not None and got[0] >= asked:
                 return self._seen(got[1])
             if time.monotonic() > deadline:
+                self._state(self.arm)  # no detections: a miss if the robot still answers, else RobotLost
                 return None
             time.sleep(0.01)
 
@@ -203,6 +204,13 @@ class RosRobot:
         tf = self.tf.lookup_transform(str(self.p["odom_frame"]), str(self.p["base_frame"]), rospy.Time(0),
                                       rospy.Duration(float(self.p["state_timeout"])))
         return np.array([tf.transform.translation.x, tf.transform.translation.y])
+
+    def odometry(self) -> tuple[float, float]:
+        try:
+            x, y = self._base()
+        except tf2_ros.TransformException as exc:
+            raise RobotLost(f"no {self.p['odom_frame']} -> {self.p['base_frame']} on /tf: {exc}") from None
+        return float(x), float(y)
 
     def move_base(self, dx: float, dy: float) -> str:
         from actionlib_msgs.msg import GoalStatus

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import tempfile
@@ -46,6 +47,10 @@ class RosValidationFailed(FsaEvolveError):
     """A worker's robot loop did not come up or stopped answering."""
 
 
+def _terminate(signum: int, frame: Any) -> None:
+    raise SystemExit(128 + signum)
+
+
 def _worker_trials(trials: int, workers: int) -> list[list[int]]:
     return [list(range(w, trials, workers)) for w in range(workers)]
 
@@ -59,16 +64,23 @@ def validate_ros(task: Task, fsa_path: str | Path, fsa: Plan, *, trials: int, se
     trial_timeout = trial_timeout or 60.0 + 30.0 * budget
     started = time.perf_counter()
     results: dict[int, dict] = {}
+    # A SIGTERM ends the run as Ctrl-C does: through the finally below, which ends every process.
+    previous = signal.signal(signal.SIGTERM, _terminate)
     with tempfile.TemporaryDirectory(prefix="fsa_evolve-ros-validate-") as tmp:
         loops = []
         try:
             for w, ks in enumerate(_worker_trials(trials, workers)):
                 if ks:
-                    loops.append(_Loop(Path(tmp) / f"worker{w}", task.name, rate, budget))
+                    loops.append(_Loop(Path(tmp) / f"worker{w}"))
+                    loops[-1].start(task.name, rate, budget)
             for loop, ks in zip(loops, _worker_trials(trials, workers)):
                 loop.start_driver({"fsa_path": str(Path(fsa_path).resolve()), "trials": ks, "seed": seed,
                                    "budget": budget, "trial_timeout": trial_timeout})
+            deadline = time.monotonic() + STARTUP_TIMEOUT + (trial_timeout + 90.0) * -(-trials // max(1, len(loops)))
             while len(results) < trials:
+                if time.monotonic() > deadline:
+                    raise RosValidationFailed(f"validate --backend ros: {trials - len(results)} of {trials} trials "
+                                              "had no result in time (a driver stopped answering)")
                 for loop in loops:
                     for line in loop.new_results():
                         results[line["trial"]] = line
@@ -79,6 +91,7 @@ def validate_ros(task: Task, fsa_path: str | Path, fsa: Plan, *, trials: int, se
         finally:
             for loop in loops:
                 loop.stop()
+            signal.signal(signal.SIGTERM, previous)
     per_trial = []
     for k in range(trials):
         r = results[k]
@@ -132,7 +145,7 @@ def _compare(task: Task, fsa: Plan, per_trial: list[dict], *, seed: int, budget:
 class _Loop:
     """One worker's roscore, simulation.launch and driver, each in a process group of its own."""
 
-    def __init__(self, home: Path, task: str, rate: float, budget: int) -> None:
+    def __init__(self, home: Path) -> None:
         home.mkdir(parents=True)
         self.home = home
         self.port = free_port()
@@ -142,8 +155,10 @@ class _Loop:
         self.procs: list[subprocess.Popen] = []
         self.results = home / "results.jsonl"
         self._read = 0
+
+    def start(self, task: str, rate: float, budget: int) -> None:
         self._spawn("roscore", ["roscore", "-p", str(self.port)])
-        wait_for_master(self.env["ROS_MASTER_URI"], STARTUP_TIMEOUT, self.procs[0], home / "roscore.out")
+        wait_for_master(self.env["ROS_MASTER_URI"], STARTUP_TIMEOUT, self.procs[0], self.home / "roscore.out")
         self._spawn("launch", ["roslaunch", "fsa_evolve", "simulation.launch", f"task:={task}", f"rate:={rate}",
                                f"budget:={budget}"])
 
