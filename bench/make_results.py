@@ -152,6 +152,53 @@ def odds_section() -> list[str]:
     return lines + ["", source(name, data), ""]
 
 
+ROS_TASKS = ("reach", "stack_approach")
+
+
+def why(d: dict[str, Any]) -> str:
+    """What the robot's own account says about a trial on which ROS and in-process Drake disagree."""
+    events = " | ".join(d["ros_events"])
+    if d["ros_reason"]:
+        return "the run aborted: " + d["ros_reason"][:60]
+    if "tilted" in events and any(f"tilted {a}" in events for a in range(31, 181)):
+        return "through ROS the object tipped over in a push"
+    if d["ros_trace"] and d["ros_trace"][-1].endswith(":succeeded") and not d["ros"]:
+        return "the robot's detections saw a push of 5 cm, the referee less: a false claim"
+    if "moved" in events and not d["ros"]:
+        return "the pushes stopped short of 5 cm once the tool backed away"
+    if d["ros"]:
+        return "in-process Drake failed where the robot did not"
+    return "other"
+
+
+def ros_section() -> list[str]:
+    lines = ["## The shipped FSAs through ROS", "",
+             "`fsa-evolve validate --backend ros --compare drake`: the executive runs the FSA through ROS, its "
+             "skills driving the simulated PR2 (`drake_robot.py`) through the robot's interfaces only and "
+             "deciding outcomes from what the robot reports; the simulated robot's referee and the task's "
+             "score say whether a trial succeeded. In-process Drake runs the same scenarios with `--odds none` "
+             "(physics alone, as on the robot).", ""]
+    body, kinds = [], {}
+    for task in ROS_TASKS:
+        name = f"ros-{task}.json"
+        data = load(name)
+        n = data["trials"]
+        body.append([f"`{data['fsa']}`", str(n), rate(data["successes"], n), rate(data["drake_successes"], n),
+                     str(len(data["disagreements"])), f"{data['time_split']['wall_per_trial']:.1f}"])
+        for d in data["disagreements"]:
+            kinds.setdefault((task, why(d)), []).append(d["trial"])
+    lines += table(["FSA", "scenarios", "through ROS", "in-process Drake", "disagreements", "wall s per trial"],
+                   body, [":--", "---:", ":--", ":--", "---:", "---:"])
+    lines += ["", "The disagreements, by what the robot's account (the skill server's events) says:", ""]
+    rows = [[f"`{task}`", reason, str(len(trials)), ", ".join(map(str, trials))]
+            for (task, reason), trials in sorted(kinds.items(), key=lambda kv: (kv[0][0], -len(kv[1])))]
+    lines += table(["task", "why", "trials", "which"], rows, [":--", ":--", "---:", ":--"])
+    lines.append("")
+    for task in ROS_TASKS:
+        lines += [source(f"ros-{task}.json", load(f"ros-{task}.json")), ""]
+    return lines
+
+
 SWARM_LABELS = {"paper": "as the paper", "none": "no reduction", "plausibility": "plausibility checks",
                 "from-offline": "started from the offline-evolved automaton"}
 
@@ -217,7 +264,7 @@ def results_md() -> str:
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += reuse_section() + odds_section() + swarm_section() + upload_section()
+    lines += reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -266,6 +313,24 @@ def performance_md() -> str:
     lines += table(["FSA", "odds", "scenarios", "wall s", "s per scenario"], body,
                    [":--", ":--", "---:", "---:", "---:"])
     lines += ["", source("drake.json", drake), "", source("drake_odds.json", odds), ""]
+    lines += ["## Through ROS", "", "`python bench/bench_ros.py`: a trial of the shipped FSAs through ROS on the "
+              "simulated PR2 (2 robot loops, `--rate 4`) against the same trial in-process; the time in the "
+              "skills, from the skill server's accounts: planning (IK in the skill server) and waiting on the "
+              "arm, the gripper, the base and perception (the simulated robot's work and the messages).", ""]
+    body = []
+    for task in ROS_TASKS:
+        data = load(f"ros-{task}.json")
+        t = data["time_split"]
+        k = t["by_kind_per_trial"]
+        in_process = sum(data["drake_trial_wall_seconds"]) / data["trials"]
+        body.append([f"`{task}`", f"{t['wall_per_trial']:.1f}", f"{in_process:.2f}", f"{t['sim_seconds_per_trial']:.1f}",
+                     f"{k.get('plan', 0):.1f}", f"{k.get('arm', 0):.1f}", f"{k.get('gripper', 0):.1f}",
+                     f"{k.get('base', 0):.1f}", f"{k.get('detect', 0):.1f}", f"{t['outside_skills_per_trial']:.1f}"])
+    lines += table(["task", "wall s per trial, ROS", "in-process", "simulated s", "planning", "arm", "gripper",
+                    "base", "perception", "outside skills"], body, [":--"] + ["---:"] * 9)
+    lines.append("")
+    for task in ROS_TASKS:
+        lines += [source(f"ros-{task}.json", load(f"ros-{task}.json")), ""]
     swarm = load("swarm.json")
     lines += ["## The swarm simulator", "", "`python bench/bench_swarm.py`, one core, a 25-minute run:", ""]
     body = [[str(r["robots"]), r["reduction"], f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m",
@@ -288,6 +353,17 @@ def performance_md() -> str:
 DOCUMENTS = {"results.md": results_md, "performance.md": performance_md}
 
 
+def readme_ros_line() -> str:
+    """The README's figures of validation through ROS (``--check`` finds them there)."""
+    parts = []
+    for task in ROS_TASKS:
+        data = load(f"ros-{task}.json")
+        n = data["trials"]
+        parts.append(f"`{task}` {rate(data['successes'], n)} through ROS, {rate(data['drake_successes'], n)} "
+                     "in-process")
+    return "On the simulated PR2 (seed 1): " + "; ".join(parts) + "."
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="compare instead of writing; exit 1 on a difference")
@@ -299,10 +375,16 @@ def main() -> int:
         return 2
     stale = [name for name, text in made.items()
              if not (DOCS / name).is_file() or (DOCS / name).read_text() != text]
+    line = readme_ros_line()
+    readme = " ".join((DOCS.parent / "README.md").read_text().split())
+    if line not in readme:
+        print(f"README.md does not say, as bench/results/ gives: {line}")
+        if not args.check:
+            return 1
     if args.check:
         for name in stale:
             print(f"docs/{name} differs from what bench/results/ gives: run python bench/make_results.py")
-        return 1 if stale else 0
+        return 1 if stale or line not in readme else 0
     for name, text in made.items():
         write_atomic(DOCS / name, text)
         print(f"wrote docs/{name}")

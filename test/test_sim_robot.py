@@ -228,3 +228,15 @@ def test_validate_through_ros_runs_the_shipped_fsa_on_the_simulated_robot(tmp_pa
     assert abs(report["successes"] - report["drake_successes"]) <= len(report["disagreements"])
     for d in report["disagreements"]:
         assert d["ros"] != d["drake"] and d["ros_trace"] and d["drake_trace"], d
+
+
+@pytest.mark.parametrize("args, message", [
+    (("--backend", "ros", "--workers", "local:2"), "--workers: with --backend ros: a number of robot loops"),
+    (("--compare", "drake"), "--compare: only with --backend ros"),
+    (("--backend", "ros", "--rate", "0"), "argument --rate: 0.0 is not a number above 0"),
+])
+def test_validate_through_ros_refuses_what_it_cannot_do_in_one_line(tmp_path: Path, args: tuple, message: str) -> None:
+    from conftest import cli
+
+    done = cli("validate", str(ROOT / "config" / "fsa" / "reach.yaml"), *args, cwd=tmp_path)
+    assert done.returncode == 2 and message in done.stderr and len(done.stderr.strip().splitlines()) == 1, done.stderr

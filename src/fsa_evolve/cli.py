@@ -369,8 +369,9 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) -> int:
     if args.record:
         raise InputError("--record", "not with --backend ros (record the Drake backend's trials)")
-    if not isinstance(args.workers, int):
-        raise InputError("--workers", "with --backend ros: a number of robot loops on this machine")
+    if not isinstance(args.workers, int) or args.scheduler:
+        raise InputError("--scheduler" if args.scheduler else "--workers",
+                         "with --backend ros: a number of robot loops on this machine")
     from tqdm import tqdm
 
     from fsa_evolve.ros.validate import validate_ros

@@ -8,10 +8,11 @@ What it uses, all named by parameters (``config/robots/pr2.yaml`` holds the PR2'
 - ``arm_command`` and ``torso_command`` (trajectory_msgs/JointTrajectory) for ``arm_joints``
   and ``torso_joint``, sent with one stamp. A trajectory has ``reached`` when every joint is
   within ``goal_tolerance`` of its last point and slower than ``still_velocity``; it has
-  ``stalled`` when the joints stay that slow for ``stall_time`` seconds elsewhere, or when
-  ``time_factor`` times its duration (plus 5 s) has passed;
+  ``stalled`` when the joints, having moved, stay that slow for ``stall_time`` seconds
+  elsewhere, or when ``time_factor`` times its duration (plus 5 s) has passed;
 - ``gripper_command`` (a one-point JointTrajectory: the gap, the effort) and ``gripper_joint``
-  in the joint states: a grip ends when the gap stops changing;
+  in the joint states: a grip ends when the gap, having moved (or being there), stops changing
+  for ``grip_settle`` seconds, or after ``grip_timeout``;
 - ``detections`` (visualization_msgs/MarkerArray: ``ns`` the object's name, ``text`` its
   kind, the marker's scale its size) requested with ``detection_request`` (std_msgs/Empty):
   the first array after a request, within ``detection_timeout``, is transformed with tf2 into
@@ -133,14 +134,16 @@ class RosRobot:
         started = time.monotonic()
         limit = started + float(self.p["time_factor"]) * float(times[-1]) + 5.0
         still_since: float | None = None
+        moved = False  # stalled means stopped after moving; a robot that never starts has the time limit
         while True:
             self.check()
             q, v = self._state(self.arm)
             now = time.monotonic()
             slow = bool(np.all(np.abs(v) <= still))
+            moved = moved or not slow
             if slow and np.all(np.abs(q - goal) <= tolerance):
                 return "reached"
-            still_since = (still_since or now) if slow and now - started > 0.5 else None
+            still_since = (still_since or now) if slow and moved else None
             if still_since is not None and now - still_since >= float(self.p["stall_time"]):
                 return "stalled"
             if now > limit:
@@ -157,13 +160,14 @@ class RosRobot:
         name = str(self.p["gripper_joint"])
         started = time.monotonic()
         last, last_change = self._state([name])[0][0], started
+        moved = abs(last - gap) < 0.002  # already there: nothing will change
         while True:
             self.check()
             now = time.monotonic()
             current = self._state([name])[0][0]
             if abs(current - last) > 1e-4:
-                last, last_change = current, now
-            if now - last_change >= float(self.p["grip_settle"]) and now - started >= float(self.p["grip_settle"]):
+                last, last_change, moved = current, now, True
+            if moved and now - last_change >= float(self.p["grip_settle"]):
                 return float(current)
             if now - started > float(self.p["grip_timeout"]):
                 return float(current)
