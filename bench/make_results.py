@@ -156,19 +156,25 @@ ROS_TASKS = ("reach", "stack_approach")
 
 
 def why(d: dict[str, Any]) -> str:
-    """What the robot's own account says about a trial on which ROS and in-process Drake disagree."""
+    """What the robot's own account (and the referee) say about a trial on which ROS and
+    in-process Drake disagree: the first of these that fits."""
     events = " | ".join(d["ros_events"])
+    referee = d.get("ros_referee") or {}
     if d["ros_reason"]:
         return "the run aborted: " + d["ros_reason"][:60]
-    if "tilted" in events and any(f"tilted {a}" in events for a in range(31, 181)):
-        return "through ROS the object tipped over in a push"
-    if d["ros_trace"] and d["ros_trace"][-1].endswith(":succeeded") and not d["ros"]:
-        return "the robot's detections saw a push of 5 cm, the referee less: a false claim"
-    if "moved" in events and not d["ros"]:
-        return "the pushes stopped short of 5 cm once the tool backed away"
     if d["ros"]:
         return "in-process Drake failed where the robot did not"
-    return "other"
+    if any(f"tilted {a} degrees" in events for a in range(31, 181)):
+        return "the object tipped over in a push"
+    if d["ros_trace"] and d["ros_trace"][-1].endswith(":succeeded"):
+        return "perception judged the last skill a success, the referee did not: a false claim"
+    if referee.get("fallen"):
+        return "an object fell off the table"
+    if referee.get("held"):
+        return "the object stayed in the hand after a place"
+    if "moved" in events and "push" in d["ros_trace"][-1]:
+        return "the pushes stopped short of 5 cm once the tool backed away"
+    return "the FSA ran out of steps (grasps or approaches failing)"
 
 
 def ros_section() -> list[str]:

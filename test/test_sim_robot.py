@@ -117,10 +117,9 @@ states:
 def robot(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[dict, Path]]:
     """A roscore and simulation.launch (reach, rate 4) for the tests below, in file order."""
     home = tmp_path_factory.mktemp("sim_robot")
-    with roscore(home / "ros") as env:
-        launch = subprocess.Popen(["roslaunch", "fsa_evolve", "simulation.launch", "task:=reach",
-                                   "rate:=4", "skill_timeout:=60"],
-                                  env=env, stdout=open(home / "launch.out", "wb"), stderr=subprocess.STDOUT,
+    with roscore(home / "ros") as env, open(home / "launch.out", "wb") as out:
+        launch = subprocess.Popen(["roslaunch", "fsa_evolve", "simulation.launch", "task:=reach", "rate:=4",
+                                   "skill_timeout:=60"], env=env, stdout=out, stderr=subprocess.STDOUT,
                                   start_new_session=True)
         try:
             yield env, home
@@ -161,8 +160,9 @@ def test_a_move_base_that_aborts_ends_the_motion_as_failed(robot: tuple[dict, Pa
 
 
 def _events(env: dict, home: Path) -> subprocess.Popen:
-    return subprocess.Popen(["rostopic", "echo", "/skill_server/events"], env=env,
-                            stdout=open(home / "events.out", "wb"), stderr=subprocess.DEVNULL, start_new_session=True)
+    with open(home / "events.out", "wb") as out:  # the child keeps its own descriptor
+        return subprocess.Popen(["rostopic", "echo", "/skill_server/events"], env=env, stdout=out,
+                                stderr=subprocess.DEVNULL, start_new_session=True)
 
 
 @pytest.mark.ros

@@ -23,7 +23,8 @@ The referee's state (``truth``: pushed, stacked, fallen, held, collisions, the r
 the objects' positions) is updated from the physics each time the simulation comes to rest,
 with the criteria of the Drake skills: an object pushed is one the arm moved at least
 ``MIN_PUSH`` forward without holding it, upright and on the table; stacked is one resting
-on (in) the other; held, one in the air near the tool; fallen, one below the table top.
+on (in) the other; held, one off every support near the tool with the fingers around it;
+fallen, one below the table top.
 It judges a run; the robot's skills never see it.
 """
 
@@ -309,10 +310,14 @@ class RobotSim:
         return False
 
     def _in_air(self) -> str | None:
-        """The object held in the hand: in the air, off every support, near the tool."""
+        """The object held in the hand: off every support, near the tool, and the fingers
+        around it (their gap no wider than the object and 5 mm); an object leaning on
+        something beside an open hand is not held."""
         tool = self.plant.CalcRelativeTransform(self.plant_context, self.plant.world_frame(), self.tool).translation()
         for name, X in self.poses.items():
-            if not self._supported(name) and np.linalg.norm(X.translation() - tool) < 0.15:
+            thing = self.items[name]
+            if (not self._supported(name) and np.linalg.norm(X.translation() - tool) < 0.15
+                    and self.gap() <= min(thing.depth, thing.width) + 0.005):
                 return name
         return None
 

@@ -133,7 +133,7 @@ def _compare(task: Task, fsa: Plan, per_trial: list[dict], *, seed: int, budget:
                                   "ros": r["success"], "drake": d["drake"]["success"],
                                   "ros_trace": r["trace"], "drake_trace": d["drake"]["trace"],
                                   "ros_events": r["events"], "drake_physics": d["drake"]["physics"],
-                                  "ros_reason": r["reason"]})
+                                  "ros_reason": r["reason"], "ros_referee": r["referee"]})
     return {"drake_odds": odds, "drake_successes": successes, "drake_success_rate": successes / n,
             "drake_success_rate_ci95": list(wilson_interval(successes, n)),
             "drake_outcomes": dict(sorted(Counter(d["drake"]["outcome"] for d in drake).items())),
