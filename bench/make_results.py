@@ -155,26 +155,30 @@ def odds_section() -> list[str]:
 ROS_TASKS = ("reach", "stack_approach")
 
 
-def why(d: dict[str, Any]) -> str:
-    """What the robot's own account (and the referee) say about a trial on which ROS and
-    in-process Drake disagree: the first of these that fits."""
-    events = " | ".join(d["ros_events"])
-    referee = d.get("ros_referee") or {}
+def why(d: dict[str, Any], trial: dict[str, Any]) -> str:
+    """What the robot's own account (the skill server's events) and the referee say about a
+    trial on which ROS and in-process Drake disagree: the first of these that fits."""
+    events = d["ros_events"]
+    text = " | ".join(events)
+    referee = trial["referee"] or {}
     if d["ros_reason"]:
         return "the run aborted: " + d["ros_reason"][:60]
     if d["ros"]:
-        return "in-process Drake failed where the robot did not"
-    if any(f"tilted {a} degrees" in events for a in range(31, 181)):
+        return "in-process Drake found no IK path where the robot did" if "no collision-free IK path" in " ".join(
+            d["drake_physics"]) else "in-process Drake failed where the robot did not"
+    if any(f"tilted {a} degrees" in text for a in range(31, 181)):
         return "the object tipped over in a push"
-    if d["ros_trace"] and d["ros_trace"][-1].endswith(":succeeded"):
-        return "perception judged the last skill a success, the referee did not: a false claim"
+    if trial["outcome"] == "succeeded":
+        return "perception judged the last skill a success (within noise of its threshold), the referee did not"
     if referee.get("fallen"):
         return "an object fell off the table"
-    if referee.get("held"):
-        return "the object stayed in the hand after a place"
-    if "moved" in events and "push" in d["ros_trace"][-1]:
+    failed_place = next((i for i, e in enumerate(events) if e.startswith("place:") and "is not on" in e), None)
+    if failed_place is not None and any(e.startswith("grasp:") and e.endswith("0.0 cm lifted")
+                                        for e in events[failed_place:]):
+        return "after a failed place, every grasp lifted nothing"
+    if "moved" in text:
         return "the pushes stopped short of 5 cm once the tool backed away"
-    return "the FSA ran out of steps (grasps or approaches failing)"
+    return "the FSA ran out of steps"
 
 
 def ros_section() -> list[str]:
@@ -183,7 +187,11 @@ def ros_section() -> list[str]:
              "skills driving the simulated PR2 (`drake_robot.py`) through the robot's interfaces only and "
              "deciding outcomes from what the robot reports; the simulated robot's referee and the task's "
              "score say whether a trial succeeded. In-process Drake runs the same scenarios with `--odds none` "
-             "(physics alone, as on the robot).", ""]
+             "(physics alone, as on the robot). The physics differs in one way that matters: through ROS it "
+             "runs on, so an object that falls over stays lying, while in-process every skill's scene stands "
+             "each object up again where it was. After a place that fails and knocks the small object onto "
+             "its side, the robot's grasps, aimed at its standing height, close on nothing (checked in-process "
+             "with the same skills on trials 3 and 27: the small box lay at 90 degrees).", ""]
     body, kinds = [], {}
     for task in ROS_TASKS:
         name = f"ros-{task}.json"
@@ -191,8 +199,9 @@ def ros_section() -> list[str]:
         n = data["trials"]
         body.append([f"`{data['fsa']}`", str(n), rate(data["successes"], n), rate(data["drake_successes"], n),
                      str(len(data["disagreements"])), f"{data['time_split']['wall_per_trial']:.1f}"])
+        trials = {t["trial"]: t for t in data["per_trial"]}
         for d in data["disagreements"]:
-            kinds.setdefault((task, why(d)), []).append(d["trial"])
+            kinds.setdefault((task, why(d, trials[d["trial"]])), []).append(d["trial"])
     lines += table(["FSA", "scenarios", "through ROS", "in-process Drake", "disagreements", "wall s per trial"],
                    body, [":--", "---:", ":--", ":--", "---:", "---:"])
     lines += ["", "The disagreements, by what the robot's account (the skill server's events) says:", ""]
@@ -385,8 +394,6 @@ def main() -> int:
     readme = " ".join((DOCS.parent / "README.md").read_text().split())
     if line not in readme:
         print(f"README.md does not say, as bench/results/ gives: {line}")
-        if not args.check:
-            return 1
     if args.check:
         for name in stale:
             print(f"docs/{name} differs from what bench/results/ gives: run python bench/make_results.py")
@@ -394,7 +401,7 @@ def main() -> int:
     for name, text in made.items():
         write_atomic(DOCS / name, text)
         print(f"wrote docs/{name}")
-    return 0
+    return 0 if line in readme else 1
 
 
 if __name__ == "__main__":

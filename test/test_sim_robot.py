@@ -208,7 +208,7 @@ def test_the_simulated_robot_killed_mid_run_aborts_the_run_with_a_reason(robot: 
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize("fsa, workers", [("reach", 2), ("stack_approach", 1)])
+@pytest.mark.parametrize("fsa, workers", [("reach", 2), ("stack_approach", 2)])
 def test_validate_through_ros_runs_the_shipped_fsa_on_the_simulated_robot(tmp_path: Path, fsa: str,
                                                                           workers: int) -> None:
     from conftest import cli

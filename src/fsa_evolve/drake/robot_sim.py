@@ -372,7 +372,8 @@ class RobotSim:
         t = self.truth
         return {"robot": [t.rx, t.ry], "pos": {k: list(v) for k, v in t.pos.items()}, "held": t.held,
                 "pushed": t.pushed, "stacked": list(t.stacked) if t.stacked else None,
-                "fallen": sorted(t.fallen), "collisions": t.collisions, "sim_seconds": round(self.time, 3)}
+                "fallen": sorted(t.fallen), "collisions": t.collisions, "sim_seconds": round(self.time, 3),
+                "tilt_degrees": {k: round(float(np.degrees(_tilt(X))), 1) for k, X in self.poses.items()}}
 
 
 def table_seen(sim: RobotSim) -> Detection:

@@ -72,6 +72,7 @@ class Robot(Protocol):
     def arm_joints(self) -> np.ndarray: ...
     def follow(self, times: Sequence[float], points: np.ndarray) -> str: ...  # reached | stalled
     def grip(self, gap: float, effort: float) -> float: ...  # the gap once the fingers stop
+    def gripper_gap(self) -> float: ...  # the gap now
     def detect(self) -> dict[str, Seen] | None: ...  # None: nothing reported
     def move_base(self, dx: float, dy: float) -> str: ...  # succeeded | failed | collided
     def odometry(self) -> tuple[float, float]: ...  # where the base is in its odometry frame
@@ -276,7 +277,7 @@ class RobotWorld:
         if self._follow(lift, points[stop - 1:]) != "reached":
             self.events.append("grasp: the arm did not reach the lift")
             return "failed"
-        gap = self._grip(0.0, self.effort)
+        gap = self.robot.gripper_gap()
         self.events.append(f"grasp: fingers {squeezed * 100:.1f} cm apart on the squeeze, {gap * 100:.1f} cm lifted")
         if gap <= HELD_GAP:
             return "failed"
@@ -340,6 +341,9 @@ class DirectRobot:
     def grip(self, gap: float, effort: float) -> float:
         self.sim.command_gripper(gap, effort)
         self.sim.advance(2.0)
+        return self.sim.gap()
+
+    def gripper_gap(self) -> float:
         return self.sim.gap()
 
     def detect(self) -> dict[str, Seen] | None:

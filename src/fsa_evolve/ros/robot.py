@@ -173,6 +173,9 @@ class RosRobot:
                 return float(current)
             time.sleep(0.01)
 
+    def gripper_gap(self) -> float:
+        return float(self._state([str(self.p["gripper_joint"])])[0][0])
+
     def detect(self) -> dict[str, Seen] | None:
         asked = time.monotonic()
         self.request_pub.publish(Empty())
