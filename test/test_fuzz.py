@@ -218,6 +218,20 @@ def test_fuzz_checkpoint_structure_with_a_valid_digest(data):
     _load(json.dumps(document).encode())
 
 
+def test_an_infinite_number_where_a_checkpoint_holds_a_whole_one_is_a_one_line_error():
+    """Found by the fuzzer above: int(inf) raises OverflowError, not ValueError."""
+    from fsa_evolve.checkpoint import _digest
+
+    for place in (("population", 1, "start"), ("population", 0, "states", 2, 0)):
+        document = json.loads(_checkpoint()[0])
+        target = document["payload"]
+        for key in place[:-1]:
+            target = target[key]
+        target[place[-1]] = float("inf")
+        document["sha256"] = _digest(document["payload"])
+        _load(json.dumps(document).encode())
+
+
 @functools.lru_cache(maxsize=1)
 def _parser():
     """The command line's parser, built once (parsing leaves it as it was)."""

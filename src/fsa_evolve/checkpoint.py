@@ -133,7 +133,7 @@ def load_checkpoint(
             finished=bool(payload["finished"]), stop_reason=payload["stop_reason"],
         )
         genomes = [from_data(g) for g in state.population + ([best.genome] if best else [])]
-    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:  # int(inf)
         raise InputError(source, f"malformed checkpoint: {type(exc).__name__} {exc}") from None
     for i, genome in enumerate(genomes):
         problems = check_genome(genome, specs)
