@@ -38,4 +38,6 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-psutil</test_depend>
+  <test_depend>chromium</test_depend>
+  <test_depend>python3-selenium</test_depend>
 </package>

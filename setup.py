@@ -12,7 +12,7 @@ setup(
     version=VERSION,
     packages=find_packages("src"),  # every package under src/, so a new one is never left out
     package_dir={"": "src"},
-    package_data={"fsa_evolve.drake": ["models/*.urdf"], "fsa_evolve": ["data/*.npz"]},
+    package_data={"fsa_evolve.drake": ["models/*.urdf"], "fsa_evolve": ["data/*.npz", "web/*"]},
     python_requires=">=3.11",
     entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},
 )

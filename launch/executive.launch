@@ -3,6 +3,8 @@
      roslaunch fsa_evolve executive.launch fsa:=runs/reach-s6-001/best.yaml [task:=reach] [backend:=symbolic]
      A relative fsa (and a task module of one's own) is found from the directory roslaunch runs in. -->
 <launch>
+  <arg name="viewer" default="false"/>
+  <arg name="viewer_port" default="8765"/>
   <arg name="fsa"/>
   <arg name="task" default="reach"/>
   <arg name="backend" default="symbolic"/>
@@ -20,4 +22,7 @@
     <param name="budget" value="$(arg budget)"/>
     <param name="base_dir" value="$(optenv PWD)"/>
   </node>
+  <include if="$(arg viewer)" file="$(find fsa_evolve)/launch/viewer.launch">
+    <arg name="port" value="$(arg viewer_port)"/>
+  </include>
 </launch>

@@ -4,6 +4,8 @@
        roslaunch fsa_evolve pr2.launch task:=reach
        rosrun fsa_evolve run_fsa.py config/fsa/reach.yaml -->
 <launch>
+  <arg name="viewer" default="false"/>
+  <arg name="viewer_port" default="8765"/>
   <arg name="task" default="reach"/>
   <arg name="robot" default="$(find fsa_evolve)/config/robots/pr2.yaml"/>
   <arg name="budget" default="50"/>
@@ -15,6 +17,8 @@
     <rosparam command="load" file="$(arg robot)" ns="robot"/>
   </node>
   <include file="$(find fsa_evolve)/launch/robot.launch">
+    <arg name="viewer" value="$(arg viewer)"/>
+    <arg name="viewer_port" value="$(arg viewer_port)"/>
     <arg name="budget" value="$(arg budget)"/>
     <arg name="skill_timeout" value="$(arg skill_timeout)"/>
   </include>

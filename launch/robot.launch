@@ -4,6 +4,8 @@
      or load one onto ~fsa first (delete first: rosparam load merges into what is there):
        rosparam delete /executive/fsa; rosparam load FILE /executive/fsa -->
 <launch>
+  <arg name="viewer" default="false"/>
+  <arg name="viewer_port" default="8765"/>
   <arg name="budget" default="50"/>
   <arg name="skill_timeout" default="30"/>
   <node pkg="fsa_evolve" type="executive.py" name="executive" output="screen">
@@ -14,4 +16,7 @@
     <param name="run_once" value="false"/>
     <param name="fsa_path" value=""/>
   </node>
+  <include if="$(arg viewer)" file="$(find fsa_evolve)/launch/viewer.launch">
+    <arg name="port" value="$(arg viewer_port)"/>
+  </include>
 </launch>

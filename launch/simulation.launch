@@ -4,6 +4,8 @@
        roslaunch fsa_evolve simulation.launch task:=reach rate:=4
        rosrun fsa_evolve run_fsa.py config/fsa/reach.yaml -->
 <launch>
+  <arg name="viewer" default="false"/>
+  <arg name="viewer_port" default="8765"/>
   <arg name="task" default="reach"/>
   <arg name="seed" default="1"/>
   <arg name="trial" default="0"/>
@@ -17,6 +19,8 @@
     <arg name="rate" value="$(arg rate)"/>
   </include>
   <include file="$(find fsa_evolve)/launch/pr2.launch">
+    <arg name="viewer" value="$(arg viewer)"/>
+    <arg name="viewer_port" value="$(arg viewer_port)"/>
     <arg name="task" value="$(arg task)"/>
     <arg name="budget" value="$(arg budget)"/>
     <arg name="skill_timeout" value="$(arg skill_timeout)"/>

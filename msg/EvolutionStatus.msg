@@ -9,3 +9,11 @@ float64 mean_fitness
 float64 best_so_far
 float64 best_success_rate
 uint32 best_states
+float64 elapsed                 # seconds since this process started the run
+float64 evaluations_per_second  # over this process's generations
+float64 seconds_left            # at most, to the generation cap (the run may stop sooner); -1 unknown
+bool finished                   # the run has ended (stop_reason says why)
+string stop_reason
+string champion                 # the best FSA so far, as an FSA file's YAML text
+float64[] history_best          # best_fitness of every generation so far, from generation 0 (a late viewer's curve)
+float64[] history_mean

@@ -9,3 +9,4 @@ uint32 budget
 float64 elapsed           # seconds since the run started
 bool running
 string outcome            # the run's outcome once it ended
+string reason             # why it ended so, if not by the FSA's own outcome ('aborted': what failed)

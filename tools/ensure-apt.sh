@@ -9,7 +9,7 @@ packages=(
   python3-actionlib python3-actionlib-msgs python3-geometry-msgs python3-move-base-msgs
   ros-actionlib-msgs libactionlib-msgs-dev
   python3-sensor-msgs python3-trajectory-msgs python3-visualization-msgs python3-tf2-ros
-  graphviz
+  graphviz chromium chromium-driver
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -240,7 +240,8 @@ def cmd_evolve(args: argparse.Namespace) -> int:
             from fsa_evolve.ros.status import RosStatusReporter
 
             engine.reporters.append(RosStatusReporter(task=task.name, seed=args.seed,
-                                                      generations=config.generations))
+                                                      generations=config.generations,
+                                                      population=config.population, specs=task.all_skills.specs))
         started = time.perf_counter()
         try:
             result = engine.run(state)

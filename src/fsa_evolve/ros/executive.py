@@ -54,9 +54,9 @@ class RunPreempted(FsaEvolveError):
     pass
 
 
-def served_specs(get_param: Callable[..., Any]) -> dict[str, SkillSpec]:
-    """The specs the skill servers put on the parameter server."""
-    raw = get_param("/skills", {}) or {}
+def served_specs(get_param: Callable[..., Any], key: str = "/skills") -> dict[str, SkillSpec]:
+    """The specs the skill servers put on the parameter server (under ``key``)."""
+    raw = get_param(key, {}) or {}
     specs = {}
     for name, d in raw.items():
         if not isinstance(d, dict) or "outcomes" not in d:
@@ -206,14 +206,15 @@ class Executive:
             outcome, reason = "preempted", "preempted"
         except (RunAborted, SkillError) as exc:
             outcome, reason = "aborted", str(exc)
-        self._status(plan, "", "", seen.last, seen.steps, budget, seen.t0, False, outcome)
+        self._status(plan, "", "", seen.last, seen.steps, budget, seen.t0, False, outcome, reason)
         return outcome, seen.steps, reason, seen.trace
 
     def _status(self, plan: Plan, state: str, skill: str, last: str, step: int, budget: int, t0: float,
-                running: bool, outcome: str = "") -> None:
+                running: bool, outcome: str = "", reason: str = "") -> None:
         self.status_pub.publish(ExecutiveStatus(
             header=Header(stamp=rospy.Time.now()), fsa=plan.source, state=state, skill=skill, last_outcome=last,
-            step=step, budget=budget, elapsed=time.monotonic() - t0, running=running, outcome=outcome))
+            step=step, budget=budget, elapsed=time.monotonic() - t0, running=running, outcome=outcome,
+            reason=reason))
 
     def _execute(self, goal: Any) -> None:
         try:

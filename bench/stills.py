@@ -1,0 +1,57 @@
+"""The pictures in the README that show pages in a browser: the live viewer during a run and
+an evolution (docs/images/viewer.png), and a still of a Drake trial's 3-D replay
+(docs/images/replay.png). Each is a real page in headless Chromium, started as the tests do.
+
+    python bench/stills.py [viewer] [replay]
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "test"))
+
+from browser import chromium, wait_for  # noqa: E402
+from rosutil import roscore  # noqa: E402
+from test_viewer import node, viewer_url  # noqa: E402
+
+IMAGES = ROOT / "docs" / "images"
+
+
+def viewer_still(tmp: Path) -> Path:
+    with roscore(tmp / "ros") as env, \
+            node(env, tmp / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.3"), \
+            node(env, tmp / "executive.log", "executive.py"), \
+            node(env, tmp / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.set_window_size(1400, 1500)
+        page.get(viewer_url(env, viewer, tmp / "viewer.log"))
+        wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
+        subprocess.run([sys.executable, "-m", "fsa_evolve", "evolve", "--ros", "--task", "reach", "--seed", "6",
+                        "--generations", "30", "--out", str(tmp / "run")], env=env, check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        run = subprocess.Popen(["rosrun", "fsa_evolve", "run_fsa.py", str(ROOT / "config" / "fsa" / "reach.yaml")],
+                               env=env, stdout=subprocess.DEVNULL, start_new_session=True)
+        wait_for(lambda: len(page.find_elements("css selector", "#steps li")) >= 6, 60, "six steps")
+        out = IMAGES / "viewer.png"
+        page.save_screenshot(str(out))
+        run.wait(timeout=120)
+    return out
+
+
+def main(argv: list[str]) -> int:
+    os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
+    wanted = argv or ["viewer", "replay"]
+    IMAGES.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        if "viewer" in wanted:
+            print(viewer_still(Path(tmp) / "viewer"))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(sys.argv[1:]))

@@ -1,0 +1,101 @@
+"""The viewer node: a live page of the FSA the executive runs and of an evolution, in a browser.
+
+``rosrun fsa_evolve viewer.py`` (or ``viewer:=true`` on the launch files) serves
+``http://~host:~port/`` (127.0.0.1:8765 by default; ``~port`` 0 takes a free one, and the
+node prints the address and sets it on ``~url``). It reads ``<executive>/structure`` (the
+FSA, with each state's parameters in the units of the specs on ``/skills/<name>``),
+``<executive>/status`` and ``<executive>/transitions`` (``~executive``, default
+``/executive``), and ``<evolve>/status`` with the specs on ``<evolve>/skills`` (``~evolve``,
+default ``/evolve``). The page itself is ``fsa_evolve.live``: no assets from the internet,
+any number of browsers at once.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+import rospy
+
+from fsa_evolve.errors import FsaEvolveError, InputError
+from fsa_evolve.fsa import SkillFsa, State
+from fsa_evolve.fsa_io import check_fsa_document, parse_fsa
+from fsa_evolve.inputs import parse_yaml
+from fsa_evolve.live import LiveServer, LiveView
+from fsa_evolve.msg import EvolutionStatus, ExecutiveStatus, FsaStructure, FsaTransition
+from fsa_evolve.ros.executive import served_specs
+
+
+def structure_fsa(msg: FsaStructure) -> SkillFsa:
+    """The FSA an FsaStructure message describes."""
+    states = tuple(State(s.name, s.skill, tuple(s.params), tuple(zip(s.outcomes, s.targets))) for s in msg.states)
+    return SkillFsa(msg.start, states, tuple(msg.outcomes))
+
+
+def _stamp(msg: Any) -> float:
+    return msg.header.stamp.to_sec()
+
+
+class Viewer:
+    def __init__(self, view: LiveView, executive: str, evolve: str) -> None:
+        self.view, self.evolve = view, evolve.rstrip("/")
+        executive = executive.rstrip("/")
+        rospy.Subscriber(f"{executive}/structure", FsaStructure, self._structure, queue_size=10)
+        rospy.Subscriber(f"{executive}/status", ExecutiveStatus, self._status, queue_size=100)
+        rospy.Subscriber(f"{executive}/transitions", FsaTransition, self._transition, queue_size=1000)
+        rospy.Subscriber(f"{self.evolve}/status", EvolutionStatus, self._evolution, queue_size=100)
+
+    def _structure(self, msg: FsaStructure) -> None:
+        try:
+            fsa = structure_fsa(msg)
+        except (FsaEvolveError, ValueError) as exc:
+            rospy.logwarn(f"viewer: cannot draw {msg.fsa}: {exc}")
+            return
+        self.view.start_run(msg.fsa, fsa, served_specs(rospy.get_param), stamp=_stamp(msg))
+
+    def _status(self, msg: ExecutiveStatus) -> None:
+        self.view.status(state=msg.state, skill=msg.skill, step=msg.step, elapsed=msg.elapsed, running=msg.running,
+                         outcome=msg.outcome, reason=msg.reason, stamp=_stamp(msg))
+
+    def _transition(self, msg: FsaTransition) -> None:
+        self.view.stepped(path=list(msg.path), state=msg.from_state, outcome=msg.outcome, to=msg.to, step=msg.step,
+                          stamp=_stamp(msg))
+
+    def _evolution(self, msg: EvolutionStatus) -> None:
+        champion = None
+        if msg.champion:
+            specs = served_specs(rospy.get_param, f"{self.evolve}/skills")
+            source = f"{self.evolve}/status champion"
+            try:
+                champion = (parse_fsa(check_fsa_document(parse_yaml(msg.champion, source), source), specs,
+                                      source=source), specs)
+            except InputError as exc:
+                rospy.logwarn(f"viewer: cannot draw the champion: {exc}")
+        self.view.evolution_status({
+            "task": msg.task, "seed": msg.seed, "generation": msg.generation, "generations": msg.generations,
+            "evaluations": msg.evaluations, "best": msg.best_fitness, "mean": msg.mean_fitness,
+            "best_so_far": msg.best_so_far, "best_success_rate": msg.best_success_rate, "states": msg.best_states,
+            "elapsed": msg.elapsed, "evaluations_per_second": msg.evaluations_per_second,
+            "seconds_left": msg.seconds_left, "finished": msg.finished, "stop_reason": msg.stop_reason,
+            "history": list(zip(msg.history_best, msg.history_mean))}, champion)
+
+
+def main() -> int:
+    rospy.init_node("viewer")
+    host, port = str(rospy.get_param("~host", "127.0.0.1")), rospy.get_param("~port", 8765)
+    if not isinstance(port, int) or not 0 <= port <= 65535:
+        print(f"viewer: error: {rospy.resolve_name('~port')}: {port!r} is not a port (0 to 65535)", file=sys.stderr)
+        return 2
+    view = LiveView()
+    try:
+        server = LiveServer(view, host, port, log=rospy.logdebug).start()
+    except FsaEvolveError as exc:
+        print(f"viewer: error: {exc}", file=sys.stderr)
+        return 2
+    rospy.set_param("~url", server.url)
+    Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
+    rospy.on_shutdown(server.stop)
+    print(f"viewer: serving {server.url}", flush=True)
+    rospy.loginfo(f"viewer: serving {server.url}")
+    rospy.spin()
+    return 0
