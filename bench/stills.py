@@ -43,6 +43,22 @@ def viewer_still(tmp: Path) -> Path:
     return out
 
 
+def replay_still(tmp: Path) -> Path:
+    """Trial 0 of the shipped stack_approach FSA, 40 % into its replay."""
+    env = {**os.environ, "DRAKE_ALLOW_NETWORK": "meshcat"}
+    subprocess.run([sys.executable, "-m", "fsa_evolve", "validate", str(ROOT / "config" / "fsa" / "stack_approach.yaml"),
+                    "--trials", "1", "--record", str(tmp)], env=env, check=True, stdout=subprocess.DEVNULL)
+    with chromium() as page:
+        page.set_window_size(1100, 700)
+        page.get((tmp / "trial000" / "replay.html").as_uri())
+        duration = wait_for(lambda: page.execute_script(
+            "return typeof viewer === 'object' && viewer.animator && viewer.animator.duration"), 60, "the animation")
+        page.execute_script("viewer.animator.pause(); viewer.animator.seek(arguments[0]);", 0.4 * duration)
+        out = IMAGES / "replay.png"
+        page.save_screenshot(str(out))
+    return out
+
+
 def main(argv: list[str]) -> int:
     os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
     wanted = argv or ["viewer", "replay"]
@@ -50,6 +66,8 @@ def main(argv: list[str]) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         if "viewer" in wanted:
             print(viewer_still(Path(tmp) / "viewer"))
+        if "replay" in wanted:
+            print(replay_still(Path(tmp) / "replay"))
     return 0
 
 

@@ -108,3 +108,32 @@ def test_swarm_offline_writes_an_automaton_the_swarm_can_start_from(tmp_path: Pa
     assert read_phenome(str(out / "best.yaml")) == decode(best.read_bytes())
     again = cli("swarm", "--runs", "1", "--minutes", "0.5", "--start", str(best), "--json", check=True)
     assert json.loads(again.stdout)["runs"] == 1
+
+
+def test_animate_writes_a_gif_of_run_0_at_the_chosen_speed(tmp_path: Path):
+    from PIL import Image
+
+    out = tmp_path / "swarm"
+    done = cli("swarm", "--runs", "2", "--minutes", "2", "--seed", "4", "--animate", "--speed", "24",
+               "--colour-by", "automaton", "--out", str(out), check=True)
+    assert "run0.gif" in done.stdout
+    series = dict(__import__("numpy").load(out / "series.npz"))
+    with Image.open(out / "run0.gif") as gif:
+        # 121 samples (one a second over 2 minutes) at 24 s per second and 10 frames per second:
+        # every 2.4 -> 2nd sample, so samples 0, 2, ..., 120
+        assert gif.n_frames == 61 and gif.info["duration"] == 100
+        gif.seek(0)
+        first = gif.convert("RGB").tobytes()
+        gif.seek(60)
+        assert gif.convert("RGB").tobytes() != first  # the robots moved
+    assert series["run0_x"].shape == (121, 20)
+
+
+@pytest.mark.parametrize("args, fragments", [
+    (("--animate",), ("--animate", "--out DIR")),
+    (("--speed", "30", "--out", "X"), ("--speed", "only with --animate")),
+    (("--colour-by", "automaton", "--out", "X"), ("--colour-by", "only with --animate")),
+    (("--animate", "--speed", "0.5", "--out", "X"), ("--speed", "0.5", "not in [1, 36000]")),
+])
+def test_animation_flags_out_of_place_are_one_line_errors(tmp_path: Path, args, fragments):
+    assert_one_line_error(cli("swarm", "--runs", "1", "--minutes", "1", *args, cwd=tmp_path), *fragments)

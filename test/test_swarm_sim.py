@@ -207,3 +207,19 @@ def test_the_fitness_figure_averages_over_a_trailing_window_and_skips_gaps():
 
     out = _moving_mean(np.array([[1.0, 2.0, 3.0, np.nan, 5.0]]), 2)
     assert out.tolist() == [[1.0, 1.5, 2.5, 3.0, 5.0]]
+
+
+def test_a_run_records_for_its_animation_the_open_links_who_touches_and_which_automaton_runs():
+    config = SwarmConfig(robots=2, minutes=0.3, arena=QUIET, mutation_period=1e9, link_rate=50.0)
+    poses = np.array([[0.30, 0.50, 0.0], [0.30, 0.56, 0.0]])
+    sender = _only(Instruction.MOVE, param=1, filler=200)  # 404 bytes at 50 B/s: about 8 s
+    run = run_swarm([IDLE, sender], config, seed=1, poses=poses)
+    assert run.counts["clones"] == 1 and run.automata == [IDLE, sender]
+    open_at = [k for k, pairs in enumerate(run.links) if len(pairs)]
+    assert len(open_at) in (8, 9) and open_at == list(range(open_at[0], open_at[-1] + 1))
+    assert all(run.links[k].tolist() == [[1, 0]] for k in open_at)  # the fitter sends to the other
+    assert run.automaton[0].tolist() == [0, 1] and run.automaton[-1].tolist() == [1, 1]
+    assert run.automaton[open_at[-1]].tolist() == [0, 1]  # installed only when the transfer ends
+    assert not run.touching.any()  # 6 cm apart, far from the walls
+    touching = run_swarm([MOVE, MOVE], dataclasses.replace(config, minutes=0.5), seed=1, poses=poses)
+    assert touching.touching[-1].all()  # driven into the wall and each other, they end touching

@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -138,7 +139,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "where they disagree")
     p.add_argument("--rate", type=_positive_float, default=4.0,
                    help="with --backend ros: simulated seconds per second of the simulated robot; default 4")
-    p.add_argument("--record", metavar="DIR", help="save PNG strips of the Drake simulations of the first trials")
+    p.add_argument("--record", metavar="DIR", help="save PNG strips and a 3-D replay (DIR/trialNNN/replay.html) "
+                   "of the Drake simulations of the first trials")
     p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
                    help="how many trials --record draws; default 1")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -462,7 +464,13 @@ def cmd_validate(args: argparse.Namespace) -> int:
         raise InputError("--compare" if args.compare else "--rate", "only with --backend ros")
     args.odds = args.odds or "symbolic"
     if args.record:
+        from fsa_evolve.drake.replay import meshcat_allowed
+
         Path(args.record).mkdir(parents=True, exist_ok=True)
+        if not meshcat_allowed():
+            print(f"validate: --record: PNG strips only, no 3-D replays: DRAKE_ALLOW_NETWORK="
+                  f"{os.environ['DRAKE_ALLOW_NETWORK']} refuses Meshcat (DRAKE_ALLOW_NETWORK=meshcat allows it)",
+                  file=sys.stderr)
     from tqdm import tqdm
 
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor, \

@@ -13,7 +13,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -256,10 +256,11 @@ class Scene:
         return cls(plant, builder.Build(), model, bodies, joints)
 
     def run(self, schedule: list[tuple[float, np.ndarray, float]], poses: dict[str, RigidTransform],
-            probes: Sequence[float], fingers: float | None = None) -> list[dict[str, RigidTransform]]:
+            probes: Sequence[float], fingers: float | None = None,
+            watch: Callable[[float, Any], None] | None = None) -> list[dict[str, RigidTransform]]:
         """Start at the schedule's first knot (the fingers at ``fingers`` if given: around an
         object already held); return every box's pose, and the tool's (key ``TOOL_KEY``), at
-        each probe time (in increasing order)."""
+        each probe time (in increasing order). ``watch(t, plant_context)`` is called at each."""
         plant, model = self.plant, self.model
         simulator = Simulator(self.diagram)
         context = simulator.get_mutable_context()
@@ -278,6 +279,8 @@ class Scene:
         seen = []
         for t in probes:
             simulator.AdvanceTo(t)
+            if watch is not None:
+                watch(t, plant_context)
             frame = {name: plant.EvalBodyPoseInWorld(plant_context, body) for name, body in self.boxes.items()}
             frame[TOOL_KEY] = tool.CalcPoseInWorld(plant_context)
             seen.append(frame)
@@ -286,13 +289,29 @@ class Scene:
 
 def _record(path: str | Path, scene: Scene, schedule: list, poses: dict, boxes: dict[str, Item],
             table: TableSpec, end_time: float, title: str, frames: int = 8, fingers: float | None = None) -> None:
-    """Run the scene again, sampling ``frames`` moments, and draw them as a PNG strip."""
-    times = list(np.linspace(0.0, end_time, frames))
-    snaps = scene.run(schedule, poses, times, fingers)
-    strip = [{"t": t, "tool": snap[TOOL_KEY].translation(), "tool_axis": snap[TOOL_KEY].rotation().col(0),
-              "boxes": {name: (snap[name].translation(), (o.depth, o.width, o.height), _tilt(snap[name]))
-                        for name, o in boxes.items()}} for t, snap in zip(times, snaps)]
+    """Run the scene again, sampling ``frames`` moments, and draw them as a PNG strip; beside
+    it, the clip of the whole simulation for a 3-D replay (``fsa_evolve.drake.replay``)."""
+    from fsa_evolve.drake.replay import CLIP_SUFFIX, FPS, geometry_poses, save_clip, scene_geometry
+
+    strip_times = list(np.linspace(0.0, end_time, frames))
+    clip_times = list(np.arange(0.0, end_time, 1.0 / FPS)) + [end_time]
+    times = sorted(set(strip_times) | set(clip_times))
+    watched: dict[str, Any] = {"poses": []}
+    wanted = set(clip_times)
+
+    def watch(t: float, plant_context: Any) -> None:
+        if "ids" not in watched:
+            watched["ids"], watched["specs"], watched["colours"] = scene_geometry(scene.plant, plant_context)
+        if t in wanted:
+            watched["poses"].append(geometry_poses(scene.plant, plant_context, watched["ids"]))
+
+    snaps = dict(zip(times, scene.run(schedule, poses, times, fingers, watch=watch)))
+    strip = [{"t": t, "tool": snaps[t][TOOL_KEY].translation(), "tool_axis": snaps[t][TOOL_KEY].rotation().col(0),
+              "boxes": {name: (snaps[t][name].translation(), (o.depth, o.width, o.height), _tilt(snaps[t][name]))
+                        for name, o in boxes.items()}} for t in strip_times]
     draw_strip(strip, path, table_height=table.height, table_near_x=table.near_x, title=title)
+    save_clip(Path(path).with_suffix(CLIP_SUFFIX), title, watched["specs"], watched["colours"], np.array(clip_times),
+              np.array(watched["poses"]))
 
 
 def _tilt(X_WO: RigidTransform) -> float:

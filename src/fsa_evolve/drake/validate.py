@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from fsa_evolve.drake.replay import clips_in, meshcat_allowed, write_replay
 from fsa_evolve.drake.world import DrakeWorld
 from fsa_evolve.errors import InputError
 from fsa_evolve.evaluation import wilson_interval
@@ -70,6 +71,12 @@ class ValidationTrial:
         episode = compile_fsa(self.fsa, drake_library(task)).run(
             drake, rng=make_rng(self.seed, Stream.VALIDATE, k, 1), budget=self.budget)
         drk = {**_episode(drake, episode, task.score(drake, episode)), "physics": drake.events}
+        if self.record is not None:
+            folder = Path(self.record) / f"trial{k:03d}"
+            clips = clips_in(folder)
+            if clips and meshcat_allowed():
+                write_replay(clips, folder / "replay.html",
+                             title=f"trial {k}: {drk['outcome']} after {drk['steps']} step(s)")
         return {"trial": k, "robot": list(scenario.robot),
                 "objects": {t.name: [t.kind, round(t.x, 4), round(t.y, 4)] for t in scenario.things},
                 "symbolic": sym, "drake": drk, "wall_seconds": time.perf_counter() - started}

@@ -44,6 +44,12 @@ def add_parsers(sub: argparse._SubParsersAction, positive: Callable, seed: Calla
                    help="hardware anomaly: each IR sensor of each robot reads 0 forever with probability Q; default 0")
     add_workers(p, "processes")
     p.add_argument("--out", help="folder for swarm.json, series.npz and the PNG figures")
+    p.add_argument("--animate", action="store_true", help="also write DIR/run0.gif, an animation of run 0 "
+                   "(links drawn while a phenome is sent, robots touching something ringed in red)")
+    p.add_argument("--colour-by", choices=("fitness", "automaton"),
+                   help="with --animate: colour robots by fitness (default) or by the automaton they run")
+    p.add_argument("--speed", type=_speed,
+                   help="with --animate: simulated seconds per second of animation; default 60")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("swarm-offline", help="evolve a swarm automaton offline with a generational GA")
@@ -84,24 +90,25 @@ def _robots(text: str) -> int:
     return value
 
 
-def _minutes(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number of minutes") from None
-    if not 0 < value <= 24 * 60:
-        raise argparse.ArgumentTypeError(f"{value} is not in (0, 1440] minutes")
-    return value
+def _real(what: str, low: float, high: float, *, open_low: bool = False, unit: str = "") -> Callable[[str], float]:
+    """An argparse type: a number in [low, high] (or (low, high] with ``open_low``)."""
+    interval = f"{'(' if open_low else '['}{low:g}, {high:g}]{(' ' + unit) if unit else ''}"
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}") from None
+        if not (low < value if open_low else low <= value) or not value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is not in {interval}")
+        return value
+
+    return parse
 
 
-def _rate(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a probability") from None
-    if not 0 <= value <= 1:
-        raise argparse.ArgumentTypeError(f"{value} is not a probability in [0, 1]")
-    return value
+_minutes = _real("a number of minutes", 0, 24 * 60, open_low=True, unit="minutes")
+_speed = _real("a speed-up", 1, 36000, unit="(simulated seconds per second)")
+_rate = _real("a probability", 0, 1)
 
 
 MAX_HEX = 16 << 10  # a hex phenome file: 512 bytes as hex, with room for spaces and newlines
@@ -182,6 +189,11 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     from fsa_evolve.executors import make_executor
     from fsa_evolve.swarm.experiment import run_experiment, write_experiment
 
+    for flag, value in (("--colour-by", args.colour_by), ("--speed", args.speed)):
+        if value is not None and not args.animate:
+            raise InputError(flag, "only with --animate")
+    if args.animate and not args.out:
+        raise InputError("--animate", "the animation is written into the run's folder: give --out DIR")
     start = _start(args.start)
     config = _swarm_config(args)
     out = Path(args.out) if args.out else None
@@ -192,6 +204,10 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     summary = exp.summary()
     if out is not None:
         write_experiment(exp, out, start)
+        if args.animate:
+            from fsa_evolve.swarm.plots import animate_run
+
+            animate_run(exp.first, out / "run0.gif", colour=args.colour_by or "fitness", speed=args.speed or 60.0)
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -206,7 +222,8 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     print(f"  mean fitness: all {summary['mean_fitness']:.0f}, unclustered {summary['mean_fitness_unclustered']:.0f}; "
           f"distinct automata per run {summary['distinct_phenomes']:.1f}, peak RAM {summary['peak_ram']:.0f} B")
     if out is not None:
-        print(f"  files: {out}/swarm.json, series.npz, fitness.png, arena-*.png, final/")
+        print(f"  files: {out}/swarm.json, series.npz, fitness.png, arena-*.png, final/"
+              + (", run0.gif" if args.animate else ""))
     return 0
 
 

@@ -164,6 +164,12 @@ class SwarmRun:
     counts: dict[str, int]
     peak_ram: np.ndarray
     snapshots: dict[float, np.ndarray]  # minute -> poses (robots x 3)
+    # For animations: per sample, whether each robot touches something, the automaton it runs
+    # (an index into ``automata``, in order of first appearance) and the links open (sender, receiver).
+    touching: np.ndarray | None = None
+    automaton: np.ndarray | None = None
+    automata: list[bytes] = field(default_factory=list)
+    links: list[np.ndarray] = field(default_factory=list)
 
     def end_facts(self, ca_starts: int = 3) -> dict[str, Any]:
         clustered = self.clustered[-1]
@@ -264,6 +270,10 @@ class Swarm:
         self.rec_size = np.zeros((self.samples, n), dtype=np.int64)
         self.rec_instr = np.zeros((self.samples, n), dtype=np.int64)
         self.rec_clu = np.zeros((self.samples, n), dtype=bool)
+        self.rec_touch = np.zeros((self.samples, n), dtype=bool)
+        self.rec_automaton = np.zeros((self.samples, n), dtype=np.int32)
+        self.automata: dict[bytes, int] = {}
+        self.rec_links: list[np.ndarray] = [np.zeros((0, 2), dtype=np.int32)] * self.samples
         self.snapshots: dict[float, np.ndarray] = {}
         self.snap_ticks = {int(round(m * 60 / config.arena.tick)): m for m in snapshot_minutes}
         self.known = set(int(i) for i in Instruction)
@@ -397,6 +407,10 @@ class Swarm:
         self.rec_fit[s] = self.fitness
         self.rec_size[s] = [len(p) for p in self.phenome]
         self.rec_instr[s] = self.instr
+        self.rec_touch[s] = arena.contacts > 0
+        self.rec_automaton[s] = [self.automata.setdefault(p, len(self.automata)) for p in self.phenome]
+        if self.links:
+            self.rec_links[s] = np.array([(k.sender, k.receiver) for k in self.links], dtype=np.int32)
         w = self.window
         if s >= w:
             still = np.hypot(arena.x - rec["x"][s - w], arena.y - rec["y"][s - w]) < self.config.cluster_motion
@@ -406,7 +420,8 @@ class Swarm:
         times = np.arange(self.samples) * self.every * self.config.arena.tick
         return SwarmRun(self.config, self.seed, self.run, times, self.rec["x"], self.rec["y"], self.rec["theta"],
                         self.rec_fit, self.rec_size, self.rec_instr, self.rec_clu, list(self.phenome), self.counts,
-                        self.peak_ram, self.snapshots)
+                        self.peak_ram, self.snapshots, self.rec_touch, self.rec_automaton, list(self.automata),
+                        self.rec_links)
 
 
 # --- the collision-avoidance test ------------------------------------------------------------------
