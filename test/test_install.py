@@ -71,14 +71,15 @@ def test_catkin_make_run_tests_passes(workspace: Path) -> None:
 def test_the_install_space_holds_the_package_with_its_data_and_interpreter(workspace: Path) -> None:
     prefix = workspace / "install"
     for name in ("evolve.py", "validate.py", "report.py", "skill_server.py", "executive.py", "jasmine_bridge.py",
-                 "run_fsa.py", "drake_robot.py"):
+                 "run_fsa.py", "drake_robot.py", "viewer.py"):
         assert (prefix / "lib" / "fsa_evolve" / name).read_text().startswith(f"#!{VENV_PYTHON}\n"), name
     where = installed(workspace, f"{VENV_PYTHON} -c 'import fsa_evolve, fsa_evolve.paths as p, fsa_evolve.swarm, "
-                                 "fsa_evolve.reachability as r; print(fsa_evolve.__file__); print(p.package_dir()); "
-                                 "print(r.SHIPPED)'").stdout.split()
+                                 "fsa_evolve.reachability as r, fsa_evolve.live as v; print(fsa_evolve.__file__); "
+                                 "print(p.package_dir()); print(r.SHIPPED); print((v.WEB / \"index.html\").is_file())'"
+                      ).stdout.split()
     assert where == [str(prefix / "lib/python3/dist-packages/fsa_evolve/__init__.py"),
                      str(prefix / "share/fsa_evolve"),
-                     str(prefix / "lib/python3/dist-packages/fsa_evolve/data/pr2_reachability.npz")]
+                     str(prefix / "lib/python3/dist-packages/fsa_evolve/data/pr2_reachability.npz"), "True"]
 
 
 def test_evolve_report_and_validate_run_from_the_install_space(workspace: Path, tmp_path: Path) -> None:

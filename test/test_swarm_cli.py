@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from browser import chromium, wait_for
 from conftest import assert_one_line_error, cli
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import decode, encode, read_phenome
@@ -122,11 +123,18 @@ def test_animate_writes_a_gif_of_run_0_at_the_chosen_speed(tmp_path: Path):
         # 121 samples (one a second over 2 minutes) at 24 s per second and 10 frames per second:
         # every 2.4 -> 2nd sample, so samples 0, 2, ..., 120
         assert gif.n_frames == 61 and gif.info["duration"] == 100
+        size = gif.size
         gif.seek(0)
         first = gif.convert("RGB").tobytes()
         gif.seek(60)
         assert gif.convert("RGB").tobytes() != first  # the robots moved
     assert series["run0_x"].shape == (121, 20)
+    with chromium() as page:  # it plays in a browser
+        page.get((out / "run0.gif").as_uri())
+        shown = wait_for(lambda: page.execute_script(
+            "const i = document.images[0]; return i && i.complete && [i.naturalWidth, i.naturalHeight]"), 30,
+            "the animation in the browser")
+        assert shown == list(size)
 
 
 @pytest.mark.parametrize("args, fragments", [

@@ -16,6 +16,7 @@ from typing import Iterator
 import pytest
 
 from browser import chromium, severe_errors, wait_for
+from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.live import LiveServer, LiveView
 from fsa_evolve.tasks import get_task
@@ -229,3 +230,64 @@ def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champi
         assert {g.get_attribute("id") for g in champion} == \
             {f"state:{s.name}" for s in best.states} | {f"state:@{o}" for o in best.outcomes}
         assert page.find_element("id", "evo-task").text == "reach" and not severe_errors(page)
+
+
+@pytest.mark.ros
+def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, \
+            node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=3"), \
+            node(env, tmp_path / "executive.log", "executive.py", "_skill_timeout:=0.5"), \
+            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(viewer_url(env, viewer, tmp_path / "viewer.log"))
+        wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
+        for number in (1, 2):
+            done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH)], env=env, capture_output=True,
+                                  text=True, timeout=120, start_new_session=True)
+            assert "aborted after 0 step(s)" in done.stdout, done.stdout + done.stderr
+            wait_for(lambda: page.find_element("id", "run-number").text == str(number)
+                     and page.find_element("id", "run-outcome").text == "aborted", 30, f"run {number} aborted")
+            assert page.find_element("id", "run-reason").text == \
+                "skill 'detect' did not finish within 0.5 s (its server may have died)"
+            assert page.find_elements("css selector", "#steps li") == []
+            # the highlight stays where the run stopped: it ended in no outcome of the FSA's own
+            assert page.find_element("css selector", "#fsa g.state.current").get_attribute("id") == "state:detect_1"
+
+
+@pytest.mark.ros
+def test_viewer_true_on_a_launch_file_starts_the_viewer_beside_the_executive(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env:
+        log = tmp_path / "launch.log"
+        with open(log, "w") as out:
+            launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch", "viewer:=true", "viewer_port:=0"],
+                                      env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            url = viewer_url(env, launch, log)
+            host, port = url.split("//")[1].strip("/").split(":")
+            page = http.client.HTTPConnection(host, int(port), timeout=10)
+            page.request("GET", "/state")
+            assert json.loads(page.getresponse().read()) == {"run": None, "evolution": None}
+            page.close()
+        finally:
+            stop_group(launch)
+        assert "viewer: serving " + url in log.read_text()
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize("port, message", [
+    ("99999", "viewer: error: /viewer/port: 99999 is not a port (0 to 65535; 0 takes a free one)"),
+    ("'http'", "viewer: error: /viewer/port: 'http' is not a port (0 to 65535; 0 takes a free one)"),
+])
+def test_a_bad_port_is_a_one_line_error_and_status_2(tmp_path: Path, port: str, message: str) -> None:
+    with roscore(tmp_path / "ros") as env:
+        done = subprocess.run(["rosrun", "fsa_evolve", "viewer.py", f"_port:={port}"], env=env, capture_output=True,
+                              text=True, timeout=60, start_new_session=True)
+    assert done.returncode == 2 and done.stderr.strip() == message, (done.returncode, done.stderr)
+
+
+def test_a_port_in_use_is_a_one_line_error() -> None:
+    taken = LiveServer(LiveView(), port=0)
+    try:
+        with pytest.raises(FsaEvolveError, match=r"^viewer: cannot serve on 127\.0\.0\.1:\d+: Address already in use$"):
+            LiveServer(LiveView(), port=taken.server_address[1])
+    finally:
+        taken.server_close()

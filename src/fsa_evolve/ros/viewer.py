@@ -83,14 +83,14 @@ class Viewer:
 def main() -> int:
     rospy.init_node("viewer")
     host, port = str(rospy.get_param("~host", "127.0.0.1")), rospy.get_param("~port", 8765)
-    if not isinstance(port, int) or not 0 <= port <= 65535:
-        print(f"viewer: error: {rospy.resolve_name('~port')}: {port!r} is not a port (0 to 65535)", file=sys.stderr)
-        return 2
     view = LiveView()
     try:
+        if isinstance(port, bool) or not isinstance(port, int) or not 0 <= port <= 65535:
+            raise InputError(rospy.resolve_name("~port"), f"{port!r} is not a port (0 to 65535; 0 takes a free one)")
         server = LiveServer(view, host, port, log=rospy.logdebug).start()
     except FsaEvolveError as exc:
         print(f"viewer: error: {exc}", file=sys.stderr)
+        rospy.signal_shutdown("cannot serve")
         return 2
     rospy.set_param("~url", server.url)
     Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
