@@ -52,6 +52,7 @@ bench: deps
 	@$(RUN) python bench/bench_swarm.py
 	@$(RUN) python bench/bench_dask.py
 	@$(RUN) python bench/bench_upload.py
+	@$(RUN) python bench/bench_watch.py
 	@$(RUN) python bench/make_results.py
 
 clean:

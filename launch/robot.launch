@@ -2,7 +2,8 @@
      runs until stopped. Run an FSA through its action (exit 0 on succeeded):
        rosrun fsa_evolve run_fsa.py FILE
      or load one onto ~fsa first (delete first: rosparam load merges into what is there):
-       rosparam delete /executive/fsa; rosparam load FILE /executive/fsa -->
+       rosparam delete /executive/fsa; rosparam load FILE /executive/fsa
+     viewer:=true [viewer_port:=8765] also serves the live view on http://127.0.0.1:8765/. -->
 <launch>
   <arg name="viewer" default="false"/>
   <arg name="viewer_port" default="8765"/>

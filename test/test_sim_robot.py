@@ -234,6 +234,7 @@ def test_validate_through_ros_runs_the_shipped_fsa_on_the_simulated_robot(tmp_pa
     (("--backend", "ros", "--workers", "local:2"), "--workers: with --backend ros: a number of robot loops"),
     (("--compare", "drake"), "--compare: only with --backend ros"),
     (("--backend", "ros", "--rate", "0"), "argument --rate: 0.0 is not a number above 0"),
+    (("--rate", "4"), "--rate: only with --backend ros"),
 ])
 def test_validate_through_ros_refuses_what_it_cannot_do_in_one_line(tmp_path: Path, args: tuple, message: str) -> None:
     from conftest import cli

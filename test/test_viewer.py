@@ -212,7 +212,7 @@ def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champi
         page.execute_script(WATCH_PLOT)
         out = tmp_path / "run"
         done = subprocess.run([sys.executable, "-m", "fsa_evolve", "evolve", "--ros", "--task", "reach", "--seed", "3",
-                               "--generations", "10", "--population", "16", "--trials", "3", "--out", str(out)],
+                               "--generations", "8", "--population", "40", "--trials", "5", "--out", str(out)],
                               env=env, capture_output=True, text=True, timeout=300, start_new_session=True)
         assert done.returncode == 0, done.stderr[-3000:]
         generations = len((out / "stats.jsonl").read_text().splitlines())
@@ -224,7 +224,7 @@ def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champi
         counts = sorted({count for count, _ in points})
         assert counts == list(range(counts[0], generations + 1)) and len(counts) >= 3, points
         line = page.find_element("id", "evo-line").text
-        assert line.startswith(f"generation {generations} of 10:") and "per second" in line, line
+        assert line.startswith(f"generation {generations} of 8:") and "per second" in line, line
         champion = page.find_elements("css selector", "#champion g.state")
         best = load_fsa(out / "best.yaml", SPECS)
         assert {g.get_attribute("id") for g in champion} == \

@@ -137,7 +137,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--compare", choices=("drake",),
                    help="with --backend ros: run the in-process Drake backend on the same scenarios too and list "
                         "where they disagree")
-    p.add_argument("--rate", type=_positive_float, default=4.0,
+    p.add_argument("--rate", type=_positive_float,
                    help="with --backend ros: simulated seconds per second of the simulated robot; default 4")
     p.add_argument("--record", metavar="DIR", help="save PNG strips and a 3-D replay (DIR/trialNNN/replay.html) "
                    "of the Drake simulations of the first trials")
@@ -380,6 +380,7 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
     from fsa_evolve.ros.validate import validate_ros
 
     odds = args.odds or "none"
+    args.rate = args.rate or 4.0
     with tqdm(desc="validate (ros)", unit="trial", total=args.trials, file=sys.stderr,
               disable=not sys.stderr.isatty()) as bar, \
             make_executor(args.workers if args.compare else 1) as executor:
@@ -460,7 +461,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     factory(task)  # a task without a Drake backend fails here, before any process starts
     if args.backend == "ros":
         return _validate_ros(args, task, fsa, budget)
-    if args.compare or args.rate != 4.0:
+    if args.compare or args.rate is not None:
         raise InputError("--compare" if args.compare else "--rate", "only with --backend ros")
     args.odds = args.odds or "symbolic"
     if args.record:

@@ -52,7 +52,7 @@ from std_msgs.msg import Empty
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from fsa_evolve.drake.pr2 import BASE_LINK_HEIGHT, RotationMatrix, TORSO
+from fsa_evolve.drake.pr2 import BASE_LINK_HEIGHT, RotationMatrix
 from fsa_evolve.drake.robot_sim import ARM_JOINTS, FINGERS, GRIPPER_JOINT, RobotSim, table_seen
 from fsa_evolve.drake.validate import factory
 from fsa_evolve.errors import FsaEvolveError, InputError

@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import socket
 import time
+import warnings
 from typing import Any, Mapping
 
 import rosgraph
@@ -42,7 +43,12 @@ class RosStatusReporter(BaseReporter):
         rospy.init_node(node_name, anonymous=False, disable_signals=True)
         for name, spec in (specs or {}).items():
             rospy.set_param(f"~skills/{name}", spec_to_param(spec, "symbolic"))
-        self.publisher = rospy.Publisher("~status", EvolutionStatus, queue_size=10, latch=True)
+        # Synchronous publishing (queue_size None): a message is on its way to every subscriber
+        # when publish returns, so the last one is not lost when the process ends right after.
+        # One message per generation costs the run nothing; rospy warns about None regardless.
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SyntaxWarning)
+            self.publisher = rospy.Publisher("~status", EvolutionStatus, queue_size=None, latch=True)
         self.task = task
         self.seed = seed
         self.generations = generations

@@ -69,11 +69,11 @@ def validate_ros(task: Task, fsa_path: str | Path, fsa: Plan, *, trials: int, se
     with tempfile.TemporaryDirectory(prefix="fsa_evolve-ros-validate-") as tmp:
         loops = []
         try:
-            for w, ks in enumerate(_worker_trials(trials, workers)):
-                if ks:
-                    loops.append(_Loop(Path(tmp) / f"worker{w}"))
-                    loops[-1].start(task.name, rate, budget)
-            for loop, ks in zip(loops, _worker_trials(trials, workers)):
+            shares = [ks for ks in _worker_trials(trials, workers) if ks]
+            for w in range(len(shares)):
+                loops.append(_Loop(Path(tmp) / f"worker{w}"))
+                loops[-1].start(task.name, rate, budget)
+            for loop, ks in zip(loops, shares):
                 loop.start_driver({"fsa_path": str(Path(fsa_path).resolve()), "trials": ks, "seed": seed,
                                    "budget": budget, "trial_timeout": trial_timeout})
             deadline = time.monotonic() + STARTUP_TIMEOUT + (trial_timeout + 90.0) * -(-trials // max(1, len(loops)))
