@@ -48,11 +48,12 @@ def viewer_latency(tmp: Path, delay: float, runs: int) -> dict:
         page.get(viewer_url(env, viewer, tmp / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         page.execute_script(WATCH)
-        for _ in range(runs):
+        for k in range(runs):
             page.execute_script("window.shown = [];")
             subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(ROOT / "config" / "fsa" / "reach.yaml")],
-                           env=env, check=True, stdout=subprocess.DEVNULL, timeout=300, start_new_session=True)
-            wait_for(lambda: page.find_element("id", "run-outcome").text, 30, "the outcome")
+                           env=env, stdout=subprocess.DEVNULL, timeout=300, start_new_session=True)  # any outcome
+            wait_for(lambda: page.find_element("id", "run-number").text == str(k + 1)
+                     and page.find_element("id", "run-outcome").text, 30, f"the outcome of run {k + 1}")
             stamps = page.execute_script("return run.steps.map((s) => s.stamp * 1000)")
             shown = page.execute_script("return window.shown")
             assert len(shown) == len(stamps), (len(shown), len(stamps))
