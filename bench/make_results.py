@@ -361,7 +361,22 @@ def performance_md() -> str:
     body = [[pct(r["corruption"], 0), f"{1000 * r['seconds_median']:.1f}", f"{1000 * r['seconds_p99']:.0f}",
              f"{1000 * r['seconds_max']:.0f}"] for r in upload["rows"]]
     lines += table(["corruption", "median ms", "p99 ms", "max ms"], body, ["---:"] * 4)
-    lines += ["", source("upload.json", upload)]
+    lines += ["", source("upload.json", upload), ""]
+    watch = load("watch.json")
+    v, r, a = watch["viewer"], watch["replay"], watch["animation"]
+    lines += ["## Watching", "", "`python bench/bench_watch.py`: the live viewer in headless Chromium watching "
+              f"{v['runs']} runs of the shipped reach FSA ({v['steps']} steps, symbolic skills taking "
+              f"{v['skill_delay_s']:g} s each); a 3-D replay; a swarm animation.", ""]
+    body = [["viewer: an executive's step to the page's drawing",
+             f"median {v['latency_ms_median']:.1f} ms, p95 {v['latency_ms_p95']:.1f} ms, max {v['latency_ms_max']:.0f} ms"],
+            [f"replay of trial {r['trial']} of `{r['fsa']}` ({r['clips']} simulations, {r['animation_s']:g} s of animation)",
+             f"{r['html_mb']:.1f} MB; validate with `--record` {r['validate_record_s']:.1f} s, without "
+             f"{r['validate_plain_s']:.1f} s"],
+            [f"`swarm --animate`, run 0 of {a['minutes']} min with {a['robots']} robots at {a['speed']}x "
+             f"({a['frames']} frames)", f"{a['gif_mb']:.1f} MB; {a['swarm_animate_s']:.1f} s with the animation, "
+             f"{a['swarm_s']:.1f} s without"]]
+    lines += table(["what", "cost"], body, [":--", ":--"])
+    lines += ["", source("watch.json", watch)]
     return "\n".join(lines).rstrip() + "\n"
 
 
