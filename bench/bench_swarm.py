@@ -1,7 +1,8 @@
 """Benchmark of the swarm simulator: wall time of one 25-minute on-line evolution run, and how it
-grows with 50, 100 and 200 robots in a proportionally larger arena (same density).
+grows with 50, 100 and 200 robots in a proportionally larger arena (same density), and with
+500, 1,000 and 2,000 robots over 5 simulated minutes.
 
-    python bench/bench_swarm.py [--repeats 3] [--robots 20 50 100 200] [--minutes 25]
+    python bench/bench_swarm.py [--repeats 3] [--robots 20 50 100 200] [--minutes 25] [--large 500 1000 2000]
 
 One core, no worker processes. Writes bench/results/swarm.json and prints a table. Timings are
 wall-clock on this machine; reported, never asserted.
@@ -48,14 +49,17 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--robots", type=int, nargs="+", default=[20, 50, 100, 200])
     parser.add_argument("--minutes", type=float, default=25.0)
+    parser.add_argument("--large", type=int, nargs="*", default=[500, 1000, 2000], help="robots, 5 minutes each")
     args = parser.parse_args()
     rows = [bench(20, args.minutes, args.repeats, "plausibility")] if 20 in args.robots else []
     rows += [bench(n, args.minutes, args.repeats if n <= 50 else 1, "none") for n in args.robots]
+    rows += [bench(n, 5.0, 1, "none") for n in args.large]
     out = ROOT / "bench" / "results" / "swarm.json"
     write_result(out, {"rows": rows})
-    print(f"{'robots':>6} {'reduction':>12} {'arena (m)':>13} {'wall s':>7} {'x real time':>11} {'us/robot-tick':>13}")
+    print(f"{'robots':>6} {'min':>4} {'reduction':>12} {'arena (m)':>13} {'wall s':>7} {'x real time':>11} "
+          f"{'us/robot-tick':>13}")
     for r in rows:
-        print(f"{r['robots']:>6} {r['reduction']:>12} {r['arena_m'][0]:5.2f} x {r['arena_m'][1]:5.2f} "
+        print(f"{r['robots']:>6} {r['minutes']:>4g} {r['reduction']:>12} {r['arena_m'][0]:5.2f} x {r['arena_m'][1]:5.2f} "
               f"{r['wall_s_median']:7.2f} {r['times_real_time']:11.0f} {r['us_per_robot_tick']:13.1f}")
     print(f"written: {out}")
     return 0

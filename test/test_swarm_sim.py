@@ -223,3 +223,46 @@ def test_a_run_records_for_its_animation_the_open_links_who_touches_and_which_au
     assert not run.touching.any()  # 6 cm apart, far from the walls
     touching = run_swarm([MOVE, MOVE], dataclasses.replace(config, minutes=0.5), seed=1, poses=poses)
     assert touching.touching[-1].all()  # driven into the wall and each other, they end touching
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from fsa_evolve.swarm.arena import Arena, _upper_pairs  # noqa: E402
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(2, 90), st.floats(0.005, 0.2), st.booleans(), st.integers(0, 2**32 - 1), st.booleans())
+def test_the_k_d_tree_finds_exactly_the_pairs_the_distance_matrix_gives_in_its_order(n, cutoff, inclusive, seed,
+                                                                                    grid):
+    rng = np.random.default_rng(seed)
+    xy = rng.random((n, 2)) * 0.4
+    if grid:  # many equal distances, some exactly at the cutoff
+        xy = np.round(xy / (cutoff / 2)) * (cutoff / 2)
+    x, y = xy[:, 0], xy[:, 1]
+    d = np.hypot(x[None, :] - x[:, None], y[None, :] - y[:, None])
+    inside = (d <= cutoff) if inclusive else (d < cutoff)
+    i, j = np.nonzero(inside & np.triu(np.ones((n, n), dtype=bool), 1))
+    a, b, dab = _upper_pairs(x, y, cutoff, inclusive)
+    assert a.tolist() == i.tolist() and b.tolist() == j.tolist()
+    assert np.array_equal(dab, d[i, j])
+
+
+def test_a_large_swarm_runs_the_same_with_all_pairs_or_a_k_d_tree():
+    base = SwarmConfig()
+    config = SwarmConfig(robots=100, minutes=1.0, arena=dataclasses.replace(base.arena.scaled(100), sensor_noise=3.0))
+    dense = run_swarm(START, config, seed=3, neighbours="dense")
+    tree = run_swarm(START, config, seed=3, neighbours="tree")
+    for key in ("x", "y", "theta", "fitness", "instruction", "clustered", "touching", "automaton"):
+        assert np.array_equal(getattr(dense, key), getattr(tree, key)), key
+    assert dense.phenomes == tree.phenomes and dense.counts == tree.counts and dense.counts["links"] > 0
+    assert all(np.array_equal(p, q) for p, q in zip(dense.links, tree.links))
+
+
+def test_hooking_connectors_keep_all_pairs():
+    hooks = dataclasses.replace(ArenaConfig(), hook_rate=0.05)
+    poses = np.array([[0.1, 0.1, 0.0], [0.2, 0.2, 0.0]])
+    assert not Arena(hooks, poses, np.random.default_rng(1), neighbours="tree").sparse
+    assert Arena(ArenaConfig(), poses, np.random.default_rng(1), neighbours="tree").sparse
+    with pytest.raises(ValueError, match="neighbours 'kd'"):
+        Arena(ArenaConfig(), poses, np.random.default_rng(1), neighbours="kd")

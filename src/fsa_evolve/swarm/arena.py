@@ -58,10 +58,40 @@ OBSTACLE_ARENA = ArenaConfig(pillars=((0.20, 0.30, 0.04), (0.50, 0.55, 0.05), (0
                                       (0.50, 0.95, 0.03)))
 
 
-class Arena:
-    """Poses of N robots and one step of physics and sensing; ``rng`` is the world's noise."""
+SPARSE_FROM = 64  # robots from which "auto" finds neighbours with a k-d tree instead of all pairs
+NEIGHBOURS = ("auto", "dense", "tree")
 
-    def __init__(self, config: ArenaConfig, pose: np.ndarray, rng: np.random.Generator) -> None:
+
+def _upper_pairs(x: np.ndarray, y: np.ndarray, cutoff: float, inclusive: bool
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs i < j of bodies whose centre distance is below ``cutoff`` (or at most, with
+    ``inclusive``), in row-major order, with that distance: exactly the pairs, the order and
+    the values that the dense n x n matrix of ``np.hypot`` gives, found with a k-d tree."""
+    from scipy.spatial import cKDTree
+
+    found = cKDTree(np.column_stack([x, y])).query_pairs(cutoff * (1 + 1e-9) + 1e-12, output_type="ndarray")
+    i, j = found[:, 0], found[:, 1]  # i < j; a superset: the tree's own distance may differ by an ulp
+    d = np.hypot(x[j] - x[i], y[j] - y[i])
+    keep = d <= cutoff if inclusive else d < cutoff
+    i, j, d = i[keep], j[keep], d[keep]
+    order = np.lexsort((j, i))
+    return i[order], j[order], d[order]
+
+
+class Arena:
+    """Poses of N robots and one step of physics and sensing; ``rng`` is the world's noise.
+
+    Neighbours come from all pairs (``neighbours="dense"``, n x n matrices) or from a k-d
+    tree (``"tree"``: cost grows with the robots, not their square); ``"auto"`` takes the tree
+    from ``SPARSE_FROM`` robots. Both give the same pairs in the same order and the same
+    distances, so the same run. Hooking connectors (``hook_rate`` > 0) need all pairs.
+    ``keep``: pairs up to this centre distance are kept in ``close`` after each tick for the
+    caller (links), besides those sensing needs."""
+
+    def __init__(self, config: ArenaConfig, pose: np.ndarray, rng: np.random.Generator, *, keep: float = 0.0,
+                 neighbours: str = "auto") -> None:
+        if neighbours not in NEIGHBOURS:
+            raise ValueError(f"neighbours {neighbours!r}: one of {', '.join(NEIGHBOURS)}")
         self.c = config
         self.rng = rng
         self.x = np.array(pose[:, 0], dtype=float)
@@ -72,10 +102,16 @@ class Arena:
         self.px, self.py, self.pr = p[:, 0], p[:, 1], p[:, 2]
         self.contacts = np.zeros(self.n, dtype=int)  # bodies, walls and pillars touched after the last tick
         self.robot_contacts = np.zeros(self.n, dtype=int)
-        self.dist = np.zeros((self.n, self.n))  # centre distances after the last tick
-        self._upper = np.triu(np.ones((self.n, self.n), dtype=bool), 1)
-        self._diag = np.eye(self.n, dtype=bool)
-        self.hooked = np.zeros((self.n, self.n), dtype=bool)  # upper triangle: pairs held together
+        self.sparse = config.hook_rate == 0 and (neighbours == "tree" or (neighbours == "auto" and self.n >= SPARSE_FROM))
+        self.keep = max(keep, config.ir_range + 2 * config.body_radius)
+        empty = np.zeros(0, dtype=np.intp)
+        # After each tick: the pairs i < j within ``keep`` (row-major order) and their distances.
+        self.close: tuple[np.ndarray, np.ndarray, np.ndarray] = (empty, empty, np.zeros(0))
+        if not self.sparse:
+            self.dist = np.zeros((self.n, self.n))  # centre distances after the last tick
+            self._upper = np.triu(np.ones((self.n, self.n), dtype=bool), 1)
+            self._diag = np.eye(self.n, dtype=bool)
+            self.hooked = np.zeros((self.n, self.n), dtype=bool)  # upper triangle: pairs held together
         self.alive = rng.random((self.n, 6)) >= config.dead_sensors if config.dead_sensors > 0 else None
 
     @property
@@ -115,17 +151,22 @@ class Arena:
         """One pass of pushing overlapping bodies apart, then pillars and walls; a body pressed
         on a wall keeps only ``wall_slip`` of its motion along it (from xs, ys)."""
         r = self.c.body_radius
-        dx = x[None, :] - x[:, None]
-        dy = y[None, :] - y[:, None]
-        d = np.hypot(dx, dy)
-        if self.c.hook_rate > 0:
-            i, j = np.nonzero(((d < 2 * r) | self.hooked) & self._upper)
+        if self.sparse:
+            i, j, dij = _upper_pairs(x, y, 2 * r, inclusive=False)
+            dxij, dyij = x[j] - x[i], y[j] - y[i]
         else:
-            i, j = np.nonzero((d < 2 * r) & self._upper)
+            dx = x[None, :] - x[:, None]
+            dy = y[None, :] - y[:, None]
+            d = np.hypot(dx, dy)
+            if self.c.hook_rate > 0:
+                i, j = np.nonzero(((d < 2 * r) | self.hooked) & self._upper)
+            else:
+                i, j = np.nonzero((d < 2 * r) & self._upper)
+            dij, dxij, dyij = d[i, j], dx[i, j], dy[i, j]
         if len(i):
-            dd = np.maximum(d[i, j], 1e-9)
+            dd = np.maximum(dij, 1e-9)
             push = (2 * r - dd) / (2 * dd)
-            px, py = dx[i, j] * push, dy[i, j] * push
+            px, py = dxij * push, dyij * push
             x = x - np.bincount(i, px, self.n) + np.bincount(j, px, self.n)
             y = y - np.bincount(i, py, self.n) + np.bincount(j, py, self.n)
         if len(self.px):
@@ -147,15 +188,29 @@ class Arena:
         it once after placing bodies by hand)."""
         c = self.c
         r, m = c.body_radius, c.contact_margin
-        self.dist = np.hypot(self.x[None, :] - self.x[:, None], self.y[None, :] - self.y[:, None])
-        self.dist[self._diag] = np.inf
-        self.robot_contacts = (self.dist < 2 * r + m).sum(axis=1)
+        if self.sparse:
+            self.close = i, j, d = _upper_pairs(self.x, self.y, self.keep, inclusive=True)
+            touch = d < 2 * r + m
+            self.robot_contacts = (np.bincount(i[touch], minlength=self.n) + np.bincount(j[touch], minlength=self.n))
+        else:
+            self.dist = np.hypot(self.x[None, :] - self.x[:, None], self.y[None, :] - self.y[:, None])
+            self.dist[self._diag] = np.inf
+            self.robot_contacts = (self.dist < 2 * r + m).sum(axis=1)
+            i, j = np.nonzero((self.dist <= self.keep) & self._upper)
+            self.close = i, j, self.dist[i, j]
         walls = ((self.x < r + m) * 1 + (self.x > c.width - r - m) + (self.y < r + m)
                  + (self.y > c.length - r - m))
         self.contacts = self.robot_contacts + walls
         if len(self.px):
             q = np.hypot(self.x[:, None] - self.px[None, :], self.y[:, None] - self.py[None, :])
             self.contacts = self.contacts + (q < self.pr[None, :] + r + m).sum(axis=1)
+
+    def distances(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """Centre distances of bodies i[k] and j[k] after the last tick (the values all pairs give)."""
+        if not self.sparse:
+            return self.dist[i, j]
+        a, b = np.minimum(i, j), np.maximum(i, j)
+        return np.hypot(self.x[b] - self.x[a], self.y[b] - self.y[a])
 
     # --- sensing ---
 
@@ -178,10 +233,16 @@ class Arena:
         value = self._reading(wall_gap)
         # other robots and pillars: the nearest surface inside each sensor's sector
         reach = c.ir_range + 2 * r
-        i, j = np.nonzero(self.dist < reach)
+        if self.sparse:  # both ways round: i sees j and j sees i (the readings' order does not matter)
+            a, b, d = self.close
+            near = d < reach
+            a, b, d = a[near], b[near], d[near]
+            i, j, dij = np.concatenate([a, b]), np.concatenate([b, a]), np.concatenate([d, d])
+        else:
+            i, j = np.nonzero(self.dist < reach)
+            dij = self.dist[i, j]
         if len(i):
-            self._disc_readings(value, i, self.x[j] - self.x[i], self.y[j] - self.y[i],
-                                self.dist[i, j] - 2 * r)
+            self._disc_readings(value, i, self.x[j] - self.x[i], self.y[j] - self.y[i], dij - 2 * r)
         if len(self.px):
             qx = self.px[None, :] - self.x[:, None]
             qy = self.py[None, :] - self.y[:, None]

@@ -218,12 +218,15 @@ def ram_need(running: bytes, *, receiving: bytes | None = None, mutant: bytes | 
 def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0,
               progress: Callable[[int, int], None] | None = None,
               snapshot_minutes: tuple[float, ...] = (), evolve: bool = True,
-              key: tuple[int, ...] | None = None, poses: np.ndarray | None = None) -> SwarmRun:
+              key: tuple[int, ...] | None = None, poses: np.ndarray | None = None,
+              neighbours: str = "auto") -> SwarmRun:
     """One on-line, on-board evolution run from every robot holding ``start`` (or robot i
     holding ``start[i]``), at random poses unless ``poses`` (robots x 3) are given; with
     ``evolve=False`` the robots only run their automata (no mutation, no links). Randomness:
-    the SeedSequence ``(seed, key)``, key ``(Stream.SWARM, run)`` unless given."""
-    swarm = Swarm(start, config, seed, run, snapshot_minutes=snapshot_minutes, key=key, poses=poses)
+    the SeedSequence ``(seed, key)``, key ``(Stream.SWARM, run)`` unless given.
+    ``neighbours``: how the arena finds them (``Arena``; the run is the same either way)."""
+    swarm = Swarm(start, config, seed, run, snapshot_minutes=snapshot_minutes, key=key, poses=poses,
+                  neighbours=neighbours)
     for k in range(1, config.ticks + 1):
         swarm.tick(k, evolve=evolve)
         if progress is not None and k % 750 == 0:
@@ -237,7 +240,7 @@ class Swarm:
 
     def __init__(self, start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0, *,
                  snapshot_minutes: tuple[float, ...] = (), key: tuple[int, ...] | None = None,
-                 poses: np.ndarray | None = None) -> None:
+                 poses: np.ndarray | None = None, neighbours: str = "auto") -> None:
         if config.reduction not in REDUCTIONS:
             raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
         self.config, self.seed, self.run = config, seed, run
@@ -247,7 +250,7 @@ class Swarm:
         self.robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
         n = self.n = config.robots
         self.arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses,
-                           world_rng)
+                           world_rng, keep=config.comm_range[1], neighbours=neighbours)
         self.phenome = [start] * n if isinstance(start, bytes) else list(start)
         if len(self.phenome) != n:
             raise ValueError(f"{len(self.phenome)} start phenomes for {n} robots")
@@ -258,7 +261,6 @@ class Swarm:
         self.link_of: list[_Link | None] = [None] * n
         self.links: list[_Link] = []
         self.met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
-        self.upper = np.triu(np.ones((n, n), dtype=bool), 1)
         self.peak_ram = np.array([ram_need(p) for p in self.phenome])
         self.counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
                        "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
@@ -315,10 +317,14 @@ class Swarm:
 
     def _run_links(self, t: float) -> None:
         """Open links send on; one out of range breaks; a finished one installs the clone."""
-        config, d, counts = self.config, self.arena.dist, self.counts
-        for link in list(self.links):
+        config, counts = self.config, self.counts
+        if not self.links:
+            return
+        apart = self.arena.distances(np.array([k.sender for k in self.links]),
+                                     np.array([k.receiver for k in self.links])) > config.comm_range[1]
+        for link, broken in zip(list(self.links), apart.tolist()):
             i, j = link.sender, link.receiver
-            if d[i, j] > config.comm_range[1]:
+            if broken:
                 counts["links_broken"] += 1
                 self.link_of[i] = self.link_of[j] = None
                 self.links.remove(link)
@@ -333,18 +339,21 @@ class Swarm:
 
     def _meet(self, t: float) -> None:
         """Robots newly in range open a link: the fitter sends its phenome to the other."""
-        config, d = self.config, self.arena.dist
+        config, arena = self.config, self.arena
         cmin, cmax = config.comm_range
-        for i, j in list(self.met.items()):
-            if d[i, j] > cmax:
+        if self.met:
+            met = np.array(list(self.met.items()))
+            for i in met[arena.distances(met[:, 0], met[:, 1]) > cmax, 0].tolist():
                 del self.met[i]
+        a, b, d = arena.close  # pairs a < b in row-major order
         near = d <= cmax
-        pairs = np.argwhere(near & (d >= cmin) & self.upper)
-        if not len(pairs):
+        a, b, d = a[near], b[near], d[near]
+        ready = d >= cmin
+        if not ready.any():
             return
-        crowd = near.sum(axis=1)
+        crowd = np.bincount(a, minlength=self.n) + np.bincount(b, minlength=self.n)
         fitness, phenome, link_of = self.fitness, self.phenome, self.link_of
-        for i, j in pairs.tolist():
+        for i, j in zip(a[ready].tolist(), b[ready].tolist()):
             if link_of[i] or link_of[j] or self.met.get(i) == j or crowd[i] > config.crowd_limit \
                     or crowd[j] > config.crowd_limit:
                 continue
