@@ -347,12 +347,14 @@ def performance_md() -> str:
     for task in ROS_TASKS:
         lines += [source(f"ros-{task}.json", load(f"ros-{task}.json")), ""]
     swarm = load("swarm.json")
-    lines += ["## The swarm simulator", "", "`python bench/bench_swarm.py`, one core, a 25-minute run:", ""]
-    body = [[str(r["robots"]), r["reduction"], f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m",
+    lines += ["## The swarm simulator", "", "`python bench/bench_swarm.py`, one core, one on-line evolution run at "
+              "the paper's density (the arena grows with the robots). From 64 robots the arena finds neighbours "
+              "with a k-d tree instead of all pairs (the same pairs, the same run):", ""]
+    body = [[str(r["robots"]), f"{r['minutes']:g}", r["reduction"], f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m",
              f"{r['wall_s_median']:.2f}", f"{r['times_real_time']:,.0f}", f"{r['us_per_robot_tick']:.1f}"]
             for r in swarm["rows"]]
-    lines += table(["robots", "reduction", "arena", "wall s (median)", "× real time", "µs per robot and tick"],
-                   body, ["---:", ":--", ":--", "---:", "---:", "---:"])
+    lines += table(["robots", "minutes", "reduction", "arena", "wall s (median)", "× real time",
+                    "µs per robot and tick"], body, ["---:", "---:", ":--", ":--", "---:", "---:", "---:"])
     lines += ["", source("swarm.json", swarm), ""]
     upload = load("upload.json")
     lines += ["## Uploads", "", "Time per 512-byte upload through the simulated station (a pseudo-terminal: "
