@@ -2,7 +2,7 @@
 task stack, population 300, 20 generations, 1 trial per evaluation, no early stop, one
 process. Writes bench/results/ga_split.json.
 
-    python bench/profile_ga.py [--generations 20] [--population 300] [--seed 1]
+    python bench/profile_ga.py [--generations 20] [--population 300] [--seeds 1 2 3]
 
 Each phase is timed by wrapping the functions that do it (a few hundred nanoseconds per call,
 far less than a profiler's distortion): breeding (random genomes, crossover, mutation),
@@ -42,9 +42,13 @@ PHASES = ("breeding", "conversion", "compiling", "scenario", "episode", "scoring
 
 class Clock:
     def __init__(self) -> None:
+        self.reset()
+
+    def reset(self) -> None:
         self.part = "generations"
         self.seconds: dict[str, dict[str, float]] = {"generations": defaultdict(float), "final": defaultdict(float)}
         self.calls: dict[str, int] = defaultdict(int)
+        self.episodes = {"steps": 0, "episodes": 0}
 
     def wrap(self, phase: str, fn: Callable) -> Callable:
         def timed(*args: Any, **kwargs: Any) -> Any:
@@ -66,15 +70,13 @@ def instrument(clock: Clock) -> None:
         for key in list(table):
             table[key] = clock.wrap("breeding", table[key])
     v.compile_fsa = clock.wrap("compiling", v.compile_fsa)
-    episode_stats = {"steps": 0, "episodes": 0}
-
     def run_trial(task: Any, compiled: Any, rng: Any, budget: int) -> Any:
         world = clock.wrap("scenario", task.make_world)(rng)
         episode = clock.wrap("episode", compiled.run)(world, rng=rng, budget=budget, record=False)
         fitness, success = clock.wrap("scoring", task.score)(world, episode)
         if clock.part == "generations":
-            episode_stats["steps"] += episode.steps
-            episode_stats["episodes"] += 1
+            clock.episodes["steps"] += episode.steps
+            clock.episodes["episodes"] += 1
         return v.Trial(fitness, success, episode.outcome, episode.steps)
 
     v.run_trial = run_trial
@@ -82,12 +84,9 @@ def instrument(clock: Clock) -> None:
     for cls, method in ((StatisticsReporter, "on_generation"), (BestFsaReporter, "on_generation"),
                         (CheckpointReporter, "on_checkpoint")):
         setattr(cls, method, clock.wrap("files", getattr(cls, method)))
-    clock.episodes = episode_stats  # type: ignore[attr-defined]
 
 
-def measure(generations: int, population: int, seed: int) -> dict[str, Any]:
-    clock = Clock()
-    instrument(clock)
+def measure(clock: Clock, generations: int, population: int, seed: int) -> dict[str, Any]:
     task = get_task("stack")
     config = make_config({"population": population, "generations": generations, "trials": 1,
                           "target_fitness": None, "stall_generations": None},
@@ -118,15 +117,18 @@ def measure(generations: int, population: int, seed: int) -> dict[str, Any]:
                 clock.part = "generations"
 
         engine_module.Engine._generation, engine_module.Engine._finish = timed_generation, timed_finish
-        started = time.perf_counter()
-        result = engine.run()
-        total = time.perf_counter() - started
+        try:
+            started = time.perf_counter()
+            result = engine.run()
+            total = time.perf_counter() - started
+        finally:
+            engine_module.Engine._generation, engine_module.Engine._finish = generation, finish
     evaluations = result.evaluations
     gen = clock.seconds["generations"]
     other = spent["generations"] - sum(gen.values())
     split = {p: gen.get(p, 0.0) / evaluations * 1e6 for p in PHASES}
     split["other"] = other / evaluations * 1e6
-    episodes = clock.episodes  # type: ignore[attr-defined]
+    episodes = clock.episodes
     return {"task": "stack", "population": population, "generations": generations, "trials": 1, "seed": seed,
             "evaluations": evaluations, "generation_seconds": round(spent["generations"], 3),
             "final_seconds": round(spent["final"], 3), "run_seconds": round(total, 3),
@@ -154,16 +156,21 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--generations", type=int, default=20)
     parser.add_argument("--population", type=int, default=300)
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     args = parser.parse_args()
-    command = whole_command(args.generations, args.population, args.seed)
-    data = measure(args.generations, args.population, args.seed)
-    data["command_seconds"], data["command_evaluations_per_s"] = command["seconds"], command["evaluations_per_s"]
-    for phase, us in data["us_per_evaluation"].items():
-        print(f"  {phase:<11} {us:8.1f} µs per evaluation")
-    print(f"  {data['evaluations_per_s_generations']:,.0f} evaluations/s in the generations, "
-          f"{data['command_evaluations_per_s']:,.0f}/s for the whole command")
-    print(f"written: {write_result(RESULTS / 'ga_split.json', data)}")
+    clock = Clock()
+    instrument(clock)
+    runs = []
+    for seed in args.seeds:  # the whole command first, in a fresh process, then the timed run here
+        command = whole_command(args.generations, args.population, seed)
+        clock.reset()
+        data = measure(clock, args.generations, args.population, seed)
+        data["command_seconds"], data["command_evaluations_per_s"] = command["seconds"], command["evaluations_per_s"]
+        runs.append(data)
+        print(f"seed {seed}: " + ", ".join(f"{k} {v:.0f} µs" for k, v in data["us_per_evaluation"].items()))
+        print(f"  {data['mean_episode_steps']:.1f} steps per episode; {data['evaluations_per_s_generations']:,.0f} "
+              f"evaluations/s in the generations, {data['command_evaluations_per_s']:,.0f}/s for the whole command")
+    print(f"written: {write_result(RESULTS / 'ga_split.json', {'runs': runs})}")
     return 0
 
 
