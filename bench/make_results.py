@@ -306,6 +306,26 @@ def performance_md() -> str:
              pct(r["main_cpu_share"], 0)] for r in engine["ga"]]
     lines += table(["trials per evaluation", "workers", "evaluations/s", "episodes/s", "main process CPU"], body,
                    ["---:"] * 5)
+    split = load("ga_split.json")
+    runs = split["runs"]
+    first = runs[0]
+    lines += ["", f"Where an evaluation's time goes (`python bench/profile_ga.py`): task `stack` at the original "
+                  f"Graph-Evolve's run shape (population {first['population']}, {first['generations']} generations, "
+                  f"{first['trials']} trial per evaluation, no early stop, one process), each phase timed by "
+                  "wrapping the functions that do it; µs per evaluation:", ""]
+    names = {"breeding": "breeding (random genomes, crossover, mutation)", "conversion": "conversion (genome data, "
+             "graph, FSA)", "compiling": "compiling the FSA", "scenario": "the trial's scenario", "episode": "the "
+             "episode", "scoring": "scoring", "selection": "selection", "files": "run directory (statistics, best "
+             "FSA, checkpoint)", "other": "other (statistics, jobs, the loop)"}
+    body = [[names[k], *(f"{r['us_per_evaluation'][k]:.0f}" for r in runs)] for k in first["us_per_evaluation"]]
+    body += [["**per evaluation**", *(f"**{sum(r['us_per_evaluation'].values()):.0f}**" for r in runs)],
+             ["steps per episode", *(f"{r['mean_episode_steps']:.1f}" for r in runs)],
+             ["the GA around the episodes, × the episodes", *(f"{r['overhead_over_episode']:.2f}" for r in runs)],
+             ["evaluations/s, generations", *(f"{r['evaluations_per_s_generations']:,.0f}" for r in runs)],
+             ["evaluations/s, whole command", *(f"{r['command_evaluations_per_s']:,.0f}" for r in runs)]]
+    lines += table(["phase", *(f"seed {r['seed']}" for r in runs)], body, [":--"] + ["---:"] * len(runs))
+    lines += ["", "The whole command includes start-up and the champion's confirmation on 500 trials.", "",
+              source("ga_split.json", split)]
     c = engine["capacity"]
     lines += ["", f"Parallel capacity of the machine for this workload: {c['capacity']:.2f} cores of 2 (a batch "
                   f"alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s).", "",
