@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fsa_evolve.executors import ProcessPoolExecutor, SerialExecutor
-from fsa_evolve.swarm.arena import ArenaConfig
+from fsa_evolve.swarm.arena import OBSTACLE_ARENA, ArenaConfig
 from fsa_evolve.swarm.automaton import FALSE, MAX_DEPTH, TRUE, Compare, Instruction, Logic, MooreAutomaton, Op, \
     Sensor, State, Transition
 from fsa_evolve.swarm.cli import DEFAULT_START
@@ -266,3 +266,23 @@ def test_hooking_connectors_keep_all_pairs():
     assert Arena(ArenaConfig(), poses, np.random.default_rng(1), neighbours="tree").sparse
     with pytest.raises(ValueError, match="neighbours 'kd'"):
         Arena(ArenaConfig(), poses, np.random.default_rng(1), neighbours="kd")
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 150), st.integers(0, 2**32 - 1), st.sampled_from([ArenaConfig(), OBSTACLE_ARENA]))
+def test_placing_robots_by_cells_draws_the_poses_that_checking_every_body_draws(n, seed, arena):
+    import math
+
+    from fsa_evolve.swarm.arena import random_poses
+
+    arena = arena.scaled(n) if n > 20 else arena
+    rng = np.random.default_rng(seed)
+    r, expected = arena.body_radius, []
+    while len(expected) < n:  # the plain rejection sampling, every placed body checked
+        x, y = r + (arena.width - 2 * r) * rng.random(), r + (arena.length - 2 * r) * rng.random()
+        theta = 2 * math.pi * rng.random()
+        if any(math.hypot(x - px, y - py) < 2 * r + 0.01 for px, py, _ in expected) or \
+                any(math.hypot(x - px, y - py) < pr + r + 0.01 for px, py, pr in arena.pillars):
+            continue
+        expected.append((x, y, theta))
+    assert np.array_equal(random_poses(arena, n, np.random.default_rng(seed)), np.array(expected))

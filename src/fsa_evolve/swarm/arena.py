@@ -264,20 +264,27 @@ class Arena:
 
 def random_poses(config: ArenaConfig, n: int, rng: np.random.Generator, min_gap: float = 0.01,
                  attempts: int = 10_000) -> np.ndarray:
-    """N non-overlapping poses with random headings, clear of walls and pillars."""
+    """N non-overlapping poses with random headings, clear of walls and pillars. Placed bodies
+    are kept in cells of the clearance's size, so a candidate is checked against the bodies of
+    its own and the eight cells around it only (the same test as against all of them)."""
     r = config.body_radius
+    clear = 2 * r + min_gap
     poses: list[tuple[float, float, float]] = []
+    cells: dict[tuple[int, int], list[tuple[float, float]]] = {}
     for _ in range(attempts):
         if len(poses) == n:
             break
         x = r + (config.width - 2 * r) * rng.random()
         y = r + (config.length - 2 * r) * rng.random()
         theta = 2 * math.pi * rng.random()
-        if any(math.hypot(x - px, y - py) < 2 * r + min_gap for px, py, _ in poses):
+        cx, cy = int(x // clear), int(y // clear)
+        if any(math.hypot(x - px, y - py) < clear for i in (cx - 1, cx, cx + 1) for j in (cy - 1, cy, cy + 1)
+               for px, py in cells.get((i, j), ())):
             continue
         if any(math.hypot(x - px, y - py) < pr + r + min_gap for px, py, pr in config.pillars):
             continue
         poses.append((x, y, theta))
+        cells.setdefault((cx, cy), []).append((x, y))
     if len(poses) < n:
         raise ValueError(f"cannot place {n} robots in a {config.width} x {config.length} m arena")
     return np.array(poses)
