@@ -222,15 +222,21 @@ class Arena:
         """N x 6 sensor bytes (h1..h6) for the current poses."""
         c = self.c
         r = c.body_radius
-        # walls: three rays per sensor cone, nearest hit (a ray never starts on a wall: bodies keep r off it)
-        ang = self.theta[:, None] + _RAY_ANGLES[None, :]
-        cx, cy = np.cos(ang), np.sin(ang)
-        x, y = self.x[:, None], self.y[:, None]
-        with np.errstate(divide="ignore"):
-            tx = np.where(cx > 0, c.width - x, -x) / cx
-            ty = np.where(cy > 0, c.length - y, -y) / cy
-        wall_gap = np.minimum(tx, ty).reshape(self.n, 6, 3).min(axis=2) - r
-        value = self._reading(wall_gap)
+        # walls: three rays per sensor cone, nearest hit (a ray never starts on a wall: bodies keep r off it).
+        # A ray is never shorter than the distance to the nearest wall, so a body farther than the
+        # IR range (and a micrometre, against rounding) from every wall reads exactly 0 from walls.
+        near = np.minimum(np.minimum(self.x, c.width - self.x), np.minimum(self.y, c.length - self.y)) \
+            < c.ir_range + r + 1e-6
+        value = np.zeros((self.n, 6))
+        if near.any():
+            ang = self.theta[near, None] + _RAY_ANGLES[None, :]
+            cx, cy = np.cos(ang), np.sin(ang)
+            x, y = self.x[near, None], self.y[near, None]
+            with np.errstate(divide="ignore"):
+                tx = np.where(cx > 0, c.width - x, -x) / cx
+                ty = np.where(cy > 0, c.length - y, -y) / cy
+            wall_gap = np.minimum(tx, ty).reshape(-1, 6, 3).min(axis=2) - r
+            value[near] = self._reading(wall_gap)
         # other robots and pillars: the nearest surface inside each sensor's sector
         reach = c.ir_range + 2 * r
         if self.sparse:  # both ways round: i sees j and j sees i (the readings' order does not matter)
