@@ -26,7 +26,7 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
-from fsa_evolve.draw import describe_params, edge_id, node_id, svg_text, to_dot
+from fsa_evolve.draw import describe_params, edge_id, svg_text, to_dot
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.skills import SkillSpec
@@ -48,8 +48,8 @@ def drawing(fsa: SkillFsa, specs: Mapping[str, SkillSpec]) -> dict[str, Any]:
         "svg": svg_text(to_dot(fsa, specs, ids=True)),
         "start": fsa.start,
         "outcomes": list(fsa.outcomes),
-        "states": {s.name: {"skill": s.skill, "params": describe_params(s.params, specs.get(s.skill), limit=40),
-                            "id": node_id(s.name)} for s in fsa.states},
+        "states": {s.name: {"skill": s.skill, "params": describe_params(s.params, specs.get(s.skill), limit=40)}
+                   for s in fsa.states},
     }
 
 
@@ -169,16 +169,21 @@ class LiveView:
 
     # --- the page side ---
 
-    def snapshot(self) -> dict[str, Any]:
+    def snapshot(self) -> str:
+        """Everything the page shows now, as JSON text (taken under the lock: the feeding side
+        changes these dictionaries in its own threads)."""
         with self._lock:
-            return {"run": self.run, "evolution": self.evolution}
+            return self._snapshot()
 
-    def subscribe(self) -> tuple[_Subscriber, dict[str, Any]]:
+    def _snapshot(self) -> str:
+        return json.dumps({"run": self.run, "evolution": self.evolution})
+
+    def subscribe(self) -> tuple[_Subscriber, str]:
         """A new page's stream and the snapshot it starts from (no event is lost in between)."""
         with self._lock:
             sub = _Subscriber(queue.Queue(QUEUE))
             self._subscribers.append(sub)
-            return sub, json.loads(json.dumps({"run": self.run, "evolution": self.evolution}))
+            return sub, self._snapshot()
 
     def unsubscribe(self, sub: _Subscriber) -> None:
         with self._lock:
@@ -229,7 +234,7 @@ class _Handler(BaseHTTPRequestHandler):
             name, kind = _FILES[path]
             self._send(HTTPStatus.OK, kind, _static(name))
         elif path == "/state":
-            self._send(HTTPStatus.OK, "application/json", json.dumps(self.server.view.snapshot()).encode())
+            self._send(HTTPStatus.OK, "application/json", self.server.view.snapshot().encode())
         elif path == "/events":
             self._events()
         else:
@@ -253,7 +258,7 @@ class _Handler(BaseHTTPRequestHandler):
             self.send_header("Connection", "close")
             self.end_headers()
             self.close_connection = True
-            self._event("snapshot", json.dumps(snapshot))
+            self._event("snapshot", snapshot)
             while not sub.dropped:
                 try:
                     item = sub.events.get(timeout=KEEPALIVE)
