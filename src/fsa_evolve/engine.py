@@ -16,10 +16,10 @@ import numpy as np
 
 from fsa_evolve.checkpoint import Best, RunState, Score
 from fsa_evolve.config import EvolutionConfig
-from fsa_evolve.evaluation import GenerationEvaluator, TrialBatch, spans, summarise
+from fsa_evolve.evaluation import GenerationEvaluator, PerThread, TrialBatch, spans, summarise
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
-from fsa_evolve.genome import from_data, genome_to_fsa, random_genome, to_data
+from fsa_evolve.genome import Genome, from_data, genome_to_fsa, random_genome, to_data
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.operators import CROSSOVERS, MUTATIONS, SELECTIONS
 from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
@@ -61,6 +61,43 @@ class Job:
     elite: bool = False  # carried over unchanged, and tested again on this generation's scenarios
 
 
+class _Decoded:
+    """Genome data this process has seen, with its genome and FSA: a parent picked again (or
+    a child of this process that became a parent) is not parsed and named again. Keyed by
+    the data object itself, which the entry holds, so an id is never reused while cached;
+    genomes are never changed once made, so sharing them is safe. Bounded: it forgets all
+    when full (a process pool's workers get new objects with every job, and simply miss)."""
+
+    LIMIT = 4096
+
+    def __init__(self) -> None:
+        self.entries: dict[int, tuple[GenomeData, Genome, SkillFsa | None]] = {}
+
+    def genome(self, data: GenomeData) -> Genome:
+        entry = self.entries.get(id(data))
+        if entry is not None and entry[0] is data:
+            return entry[1]
+        genome = from_data(data)
+        self.put(data, genome, None)
+        return genome
+
+    def fsa(self, data: GenomeData, genome: Genome) -> SkillFsa:
+        entry = self.entries.get(id(data))
+        if entry is not None and entry[0] is data and entry[2] is not None:
+            return entry[2]
+        fsa = genome_to_fsa(genome)
+        self.put(data, genome, fsa)
+        return fsa
+
+    def put(self, data: GenomeData, genome: Genome, fsa: SkillFsa | None) -> None:
+        if len(self.entries) >= self.LIMIT:
+            self.entries.clear()
+        self.entries[id(data)] = (data, genome, fsa)
+
+
+_decoded = PerThread(_Decoded)
+
+
 @dataclass(frozen=True)
 class Breeder:
     """``Job -> (child genome data, its Score)``; runs in workers."""
@@ -73,21 +110,22 @@ class Breeder:
         config = self.config
         task = as_task(self.task)
         specs = task.library.specs
+        decoded = _decoded.value
         rng = make_rng(self.seed, Stream.VARIATION, job.generation, job.index)
         if not job.parents:
             genome = random_genome(specs, rng=rng, n_states=config.initial_states, outcomes=task.outcomes)
             data = to_data(genome)
         else:
-            parent = from_data(job.parents[0])
+            parent = decoded.genome(job.parents[0])
             genome = parent
             if not job.elite:
                 if len(job.parents) == 2:
-                    genome = CROSSOVERS[config.crossover](parent, from_data(job.parents[1]), rng=rng, config=config,
-                                                          specs=specs)[0]
+                    genome = CROSSOVERS[config.crossover](parent, decoded.genome(job.parents[1]), rng=rng,
+                                                          config=config, specs=specs)[0]
                 genome = MUTATIONS[config.mutation](genome, rng=rng, config=config, specs=specs)
             data = job.parents[0] if genome is parent else to_data(genome)
         evaluator = GenerationEvaluator(self.task, self.seed, config.trials, config.budget)
-        evaluation = evaluator((genome_to_fsa(genome), job.generation))
+        evaluation = evaluator((decoded.fsa(data, genome), job.generation))
         return data, Score(evaluation.fitness, evaluation.successes, evaluation.steps, len(genome))
 
 

@@ -10,9 +10,10 @@ numbers); the next generation draws fresh scenarios, so an elite is re-tested ea
 from __future__ import annotations
 
 import math
+import threading
 from collections import Counter
 from dataclasses import dataclass
-from typing import Any, NamedTuple, Sequence
+from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
@@ -46,6 +47,50 @@ class Evaluation(NamedTuple):
     steps: int  # over all trials
 
 
+class _GenerationMemo:
+    """What this process already knows of one generation: the evaluation of each FSA it has
+    evaluated (a clone of a parent, or two children bred alike, is evaluated once), and the
+    start state of each trial's Generator (setting a state costs a tenth of seeding one).
+
+    Exact, not approximate: within a generation every individual meets the same scenarios
+    from the same streams, and an evaluation is a function of the FSA and those streams
+    only, so a repeated FSA would get the same numbers again. A new scope (another task,
+    seed, trial count, budget or generation) forgets everything. One per thread."""
+
+    def __init__(self) -> None:
+        self.scope: tuple[Any, ...] | None = None
+        self.results: dict[SkillFsa, Evaluation] = {}
+        self.states: list[dict[str, Any]] = []
+        self.rng = np.random.Generator(np.random.PCG64(0))
+
+    def enter(self, scope: tuple[Any, ...]) -> None:
+        old = self.scope
+        # A task object (not a name) is compared by identity: the memo holds it, so its id
+        # cannot be reused by another object while the scope lasts.
+        same = old is not None and old[0] is scope[0] and old[1:] == scope[1:]
+        if not same:
+            self.scope, self.results, self.states = scope, {}, []
+
+    def trial_rng(self, seed: int, generation: int, k: int) -> np.random.Generator:
+        """The Generator of ``(seed, Stream.EVOLVE, generation, k)`` at its start; the same
+        object each call, so one trial must be finished before the next one asks."""
+        states = self.states
+        while len(states) <= k:
+            states.append(make_rng(seed, Stream.EVOLVE, generation, len(states)).bit_generator.state)
+        self.rng.bit_generator.state = states[k]
+        return self.rng
+
+
+class PerThread(threading.local):
+    """``make()``'s value, made once in each thread that asks for ``.value``."""
+
+    def __init__(self, make: Callable[[], Any]) -> None:
+        self.value = make()
+
+
+_memos = PerThread(_GenerationMemo)
+
+
 @dataclass(frozen=True)
 class GenerationEvaluator:
     """``(fsa, generation) -> Evaluation`` over ``trials`` scenarios."""
@@ -57,17 +102,22 @@ class GenerationEvaluator:
 
     def __call__(self, item: tuple[SkillFsa, int]) -> Evaluation:
         fsa, generation = item
+        memo = _memos.value
+        memo.enter((self.task, self.seed, self.trials, self.budget, generation))
+        known = memo.results.get(fsa)
+        if known is not None:
+            return known
         task = as_task(self.task)
         compiled = compile_fsa(fsa, task.library)
         total = 0.0
         successes = steps = 0
         for k in range(self.trials):
-            trial = run_trial(task, compiled, make_rng(self.seed, Stream.EVOLVE, generation, k),
-                              self.budget)
+            trial = run_trial(task, compiled, memo.trial_rng(self.seed, generation, k), self.budget)
             total += trial.fitness
             successes += trial.success
             steps += trial.steps
-        return Evaluation(total / self.trials, successes, steps)
+        evaluation = memo.results[fsa] = Evaluation(total / self.trials, successes, steps)
+        return evaluation
 
 
 @dataclass(frozen=True)
