@@ -12,6 +12,8 @@ TASK ?= reach
 SEED ?= 6
 EVOLVE_ARGS ?=
 PYTEST_ARGS ?=
+# Test files are shared out whole to this many pytest-xdist workers (0: all in one process).
+TEST_WORKERS ?= 2
 
 .PHONY: help deps apt evolve test bench clean
 
@@ -43,7 +45,7 @@ evolve: deps
 	@$(RUN) fsa-evolve evolve --task $(TASK) --seed $(SEED) $(EVOLVE_ARGS)
 
 test: deps
-	@$(RUN) python -m pytest $(PYTEST_ARGS)
+	@$(RUN) python -m pytest -n $(TEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
 
 bench: deps
 	@$(RUN) python bench/bench_engine.py

@@ -18,19 +18,35 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # Every process the tests start inherits this variable (a child's environment is its parent's
 # unless a test replaces it whole), so one still alive at the end is found by it, wherever it
-# was reparented to.
+# was reparented to. Under pytest-xdist each worker marks its processes "<the run's mark>/<worker>":
+# a worker names what its tests leave behind, the controller waits for all of them at the end.
 MARK = "FSA_EVOLVE_TEST_RUN"
+_INHERITED = os.environ.get(MARK)
 os.environ[MARK] = f"{os.getpid()}-{uuid.uuid4().hex}"
 LINGER = float(os.environ.get("FSA_EVOLVE_TEST_LINGER", 20.0))  # seconds a process may take to exit
+
+
+def pytest_configure(config):
+    worker = getattr(config, "workerinput", None)
+    if worker is not None and _INHERITED:
+        os.environ[MARK] = f"{_INHERITED}/{worker['workerid']}"
+
+
+def _is_worker(config) -> bool:
+    return hasattr(config, "workerinput")
+
+
+def _is_controller(config) -> bool:
+    return not _is_worker(config) and config.pluginmanager.hasplugin("dsession")
 
 
 # multiprocessing's own helpers of this process: they end when it does
 _HELPERS = ("from multiprocessing.resource_tracker import", "from multiprocessing.forkserver import")
 
 
-def _marked() -> dict[int, str]:
+def _marked(*, workers: bool = False) -> dict[int, str]:
     """pid -> command line of every live process (not this one, nor its multiprocessing
-    helpers) carrying this run's mark."""
+    helpers) carrying this process's mark; with ``workers``, the marks of its xdist workers too."""
     found, token = {}, f"{MARK}={os.environ[MARK]}".encode()
     for proc in psutil.process_iter(["pid", "ppid", "cmdline"]):
         if proc.pid == os.getpid():
@@ -42,10 +58,11 @@ def _marked() -> dict[int, str]:
             if proc.status() == psutil.STATUS_ZOMBIE:
                 continue
             with open(f"/proc/{proc.pid}/environ", "rb") as handle:
-                if token in handle.read().split(b"\0"):
-                    found[proc.pid] = (cmd or proc.name())[:160]
+                entries = handle.read().split(b"\0")
         except (OSError, psutil.Error):
             continue
+        if token in entries or (workers and any(e.startswith(token + b"/") for e in entries)):
+            found[proc.pid] = (cmd or proc.name())[:160]
     return found
 
 
@@ -60,19 +77,35 @@ def _note_lingering_processes(request):
         _first_seen.setdefault(pid, request.node.nodeid)
 
 
-@pytest.hookimpl(tryfirst=True)
-def pytest_sessionfinish(session, exitstatus):
+def _reap(workers: bool) -> None:
+    """Wait up to ``LINGER`` s for the marked processes to end; kill and note those that do not."""
     deadline = time.monotonic() + LINGER
-    while (alive := _marked()) and time.monotonic() < deadline:
+    while (alive := _marked(workers=workers)) and time.monotonic() < deadline:
         time.sleep(0.2)
-    if alive:
-        _leaked.update(alive)
-        for pid in alive:
-            try:
-                psutil.Process(pid).kill()  # named below, and not left to the next run
-            except psutil.Error:
-                pass
+    for pid, cmd in alive.items():
+        _leaked[pid] = cmd
+        try:
+            psutil.Process(pid).kill()  # named below, and not left to the next run
+        except psutil.Error:
+            pass
+
+
+@pytest.hookimpl(trylast=True)  # under xdist, after the controller has shut its workers down
+def pytest_sessionfinish(session, exitstatus):
+    config = session.config
+    _reap(workers=_is_controller(config))
+    if _is_worker(config):  # the controller reports them, and fails the run
+        config.workeroutput["fsa_evolve_leaked"] = {
+            str(pid): [cmd, _first_seen.get(pid, "the end of the run")] for pid, cmd in _leaked.items()}
+    elif _leaked:
         session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_testnodedown(node, error):
+    """An xdist worker is done: take over what its tests left alive."""
+    for pid, (cmd, after) in getattr(node, "workeroutput", {}).get("fsa_evolve_leaked", {}).items():
+        _leaked[int(pid)] = cmd
+        _first_seen[int(pid)] = after
 
 
 def pytest_terminal_summary(terminalreporter):

@@ -151,18 +151,21 @@ def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path
     assert (tmp_path / "ros" / "roscore.out").read_text().count("started roslaunch server") == 2  # two tries
 
 
-def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path) -> None:
-    """The check at the end of every test run, on a run whose one test leaks a `sleep`."""
+@pytest.mark.parametrize("workers", [[], ["-n", "2", "--dist", "loadfile"]], ids=["serial", "two-workers"])
+def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path, workers) -> None:
+    """The check at the end of every test run, on a run whose one test leaks a `sleep` (on two
+    xdist workers, as make test runs, the worker names it and the controller fails the run)."""
     (tmp_path / "test_leaky.py").write_text(
         "import subprocess\n\n"
         "def test_leaks():\n"
         "    subprocess.Popen(['sleep', '600'], start_new_session=True)\n")
-    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "conftest",
-                           str(tmp_path / "test_leaky.py")], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=120, env={**os.environ, "PYTHONPATH": str(ROOT / "test"),
-                                            "FSA_EVOLVE_TEST_LINGER": "1"})
+    (tmp_path / "test_clean.py").write_text("def test_clean():\n    pass\n")
+    done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "conftest", *workers,
+                           str(tmp_path / "test_leaky.py"), str(tmp_path / "test_clean.py")], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": str(ROOT / "test"), "FSA_EVOLVE_TEST_LINGER": "1"})
     assert done.returncode == 1, done.stdout
-    assert "1 passed" in done.stdout
+    assert "2 passed" in done.stdout
     [line] = [x for x in done.stdout.splitlines() if x.startswith("pid ")]
     assert "first seen after test_leaky.py::test_leaks): sleep 600" in line, line
     pid = int(line.split()[1])

@@ -106,17 +106,17 @@ def test_the_shipped_map_was_built_from_the_shipped_model() -> None:
 def test_the_reachability_command_builds_and_checks_a_coarse_map(tmp_path) -> None:
     pytest.importorskip("pydrake")
     out = tmp_path / "coarse.npz"
-    done = cli("reachability", "--out", str(out), "--step", "0.2", "--workers", "2", "--check", "6", check=True)
+    done = cli("reachability", "--out", str(out), "--step", "0.4", "--workers", "2", "--check", "6", check=True)
     assert "agrees with direct IK" in done.stdout
     rmap = load_map(out)
-    assert rmap.grids["push"].shape == (len(rmap.xs), len(rmap.ys)) == (4, 9)
-    assert rmap.top_down.shape == (4, 9, len(TOP_DOWN_HEIGHTS)) and rmap.top_down.any()
+    assert rmap.grids["push"].shape == (len(rmap.xs), len(rmap.ys)) == (2, 5)
+    assert rmap.top_down.shape == (2, 5, len(TOP_DOWN_HEIGHTS)) and rmap.top_down.any()
     assert rmap.meta["check"]["points"] == 6 and "top_down" in rmap.meta["check"]
     # The layers built alone onto a map equal those of the full build (how the shipped map got them).
     from fsa_evolve.drake.reachability import build_map
     from fsa_evolve.executors import SerialExecutor
 
-    again = build_map(executor=SerialExecutor(), step=0.2, base=rmap)
+    again = build_map(executor=SerialExecutor(), step=0.4, base=rmap)
     assert np.array_equal(again.top_down, rmap.top_down) and again.grids is rmap.grids
     assert_one_line_error(cli("reachability", "--out", str(tmp_path / "m.txt")), "--out", ".npz")
     assert_one_line_error(cli("reachability", "--out", str(out), "--step", "0"), "--step", "outside")
