@@ -2,7 +2,10 @@
 
 ``map(fn, items)`` returns results in the order of ``items``; items must pickle, and ``fn``
 is sent with cloudpickle, so a job may carry a task built in a script or a notebook (its
-functions go by value).
+functions go by value). ``map`` sends items in chunks, which suits many short jobs (a
+generation's children); ``stream`` sends them one by one to whichever worker is free and
+yields the results in order as they come, which suits few long and uneven ones (Drake
+trials, swarm runs): no worker waits for another's slowest job.
 Every job carries its own seed stream, fixed before dispatch, so which worker runs it (or
 runs it again after another worker died) never changes a result. The pool starts workers with
 ``forkserver`` (no fork of a threaded parent), so a script of your own that makes one needs
@@ -15,7 +18,7 @@ import concurrent.futures
 import functools
 import multiprocessing
 import signal
-from typing import Callable, Iterable, Protocol, Sequence, TypeVar
+from typing import Callable, Iterable, Iterator, Protocol, Sequence, TypeVar
 
 from fsa_evolve.errors import InputError
 
@@ -36,6 +39,9 @@ class SerialExecutor:
 
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
         return [fn(item) for item in items]
+
+    def imap(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        return (fn(item) for item in items)
 
     def close(self) -> None:
         pass
@@ -66,6 +72,9 @@ class ProcessPoolExecutor:
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
         chunks = max(1, len(items) // (self.workers * 4))
         return list(self._pool.map(_ByValue(fn), items, chunksize=chunks))
+
+    def imap(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        return self._pool.map(_ByValue(fn), items, chunksize=1)  # all submitted now, taken as workers free up
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -131,6 +140,10 @@ class DaskExecutor:
         futures = self.client.map(_Chunk(fn), chunks, pure=False)
         return [r for part in self.client.gather(futures) for r in part]
 
+    def imap(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+        futures = self.client.map(fn, list(items), pure=False)
+        return (future.result() for future in futures)
+
     def close(self) -> None:
         self.client.close()
         if self.cluster is not None:
@@ -178,6 +191,13 @@ def make_executor(workers: int | str, scheduler: str | None = None
     if count < 1:
         raise InputError("--workers", f"{count} is below 1")
     return SerialExecutor() if count == 1 else ProcessPoolExecutor(count)
+
+
+def stream(executor: Executor, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
+    """``fn`` over ``items``, the results in order as they come, each item run by the next free
+    worker (see the module's note); an executor without ``imap`` runs them as one ``map``."""
+    imap = getattr(executor, "imap", None)
+    return iter(imap(fn, items) if imap is not None else executor.map(fn, items))
 
 
 def collect(parts: Iterable[list[T]]) -> list[T]:

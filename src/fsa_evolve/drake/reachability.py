@@ -31,7 +31,7 @@ import numpy as np
 from fsa_evolve import __version__
 from fsa_evolve.drake.pr2 import MODEL_PATH, Pr2Kinematics, TableSpec
 from fsa_evolve.streams import MapStream, make_rng
-from fsa_evolve.executors import Executor
+from fsa_evolve.executors import Executor, stream
 from fsa_evolve.reachability import MODES, TOP_DOWN_HEIGHTS, TOP_GRASP_DEPTH, ReachabilityMap
 
 SHOULDER_B = (-0.05, -0.188)  # the right shoulder's pan axis in the base frame (x, y)
@@ -154,9 +154,8 @@ def build_map(
         modes = ()
     jobs = [RowJob(i, float(x), tuple(float(y) for y in ys), table, obj, seed, modes) for i, x in enumerate(xs)]
     rows: list[np.ndarray] = []
-    batch = max(1, 2 * executor.workers)
-    for start in range(0, len(jobs), batch):  # batches, so a progress bar can move
-        rows.extend(executor.map(operator.call, jobs[start:start + batch]))
+    for row in stream(executor, operator.call, jobs):
+        rows.append(row)
         if progress is not None:
             progress(len(rows), len(jobs))
     stacked = np.stack(rows, axis=1)  # (modes + layers, x, y)

@@ -19,7 +19,7 @@ from fsa_evolve.drake.replay import clips_in, meshcat_allowed, write_replay
 from fsa_evolve.drake.world import DrakeWorld
 from fsa_evolve.errors import InputError
 from fsa_evolve.evaluation import wilson_interval
-from fsa_evolve.executors import Executor
+from fsa_evolve.executors import Executor, stream
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.fsa import Episode, SkillFsa
 from fsa_evolve.runtime import Plan, compile_fsa
@@ -102,10 +102,8 @@ def validate(task: TaskRef, fsa: SkillFsa | Plan, *, trials: int, seed: int, bud
         for k in range(min(record_trials, trials)):
             results.append(recorder(k))
     job = ValidationTrial(ref, fsa, seed, budget, odds=odds)
-    rest = list(range(len(results), trials))
-    batch = max(1, 2 * executor.workers)
-    for first in range(0, len(rest), batch):  # batches, so a progress bar can move
-        results.extend(executor.map(job, rest[first:first + batch]))
+    for result in stream(executor, job, list(range(len(results), trials))):
+        results.append(result)
         if progress is not None:
             progress(len(results), trials)
     report = summarise_validation(results)

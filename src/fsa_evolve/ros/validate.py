@@ -33,7 +33,7 @@ from fsa_evolve.drake.robot_sim import truth_world
 from fsa_evolve.drake.validate import ValidationTrial, factory
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.evaluation import wilson_interval
-from fsa_evolve.executors import Executor
+from fsa_evolve.executors import Executor, stream
 from fsa_evolve.fsa import Episode
 from fsa_evolve.ros.processes import free_port, stop_group, stop_logged_under, wait_for_master
 from fsa_evolve.runtime import Plan
@@ -123,7 +123,7 @@ def _compare(task: Task, fsa: Plan, per_trial: list[dict], *, seed: int, budget:
              odds: str) -> dict[str, Any]:
     started = time.perf_counter()
     job = ValidationTrial(task_ref(task), fsa, seed, budget, odds=odds)
-    drake = executor.map(job, [r["trial"] for r in per_trial])
+    drake = list(stream(executor, job, [r["trial"] for r in per_trial]))
     n = len(per_trial)
     successes = sum(d["drake"]["success"] for d in drake)
     disagreements = []

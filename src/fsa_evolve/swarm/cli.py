@@ -200,7 +200,7 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     with make_executor(args.workers, args.scheduler) as executor, \
             tqdm(desc="swarm", unit="run", total=args.runs, file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
         exp = run_experiment(start, config, seed=args.seed, runs=args.runs, executor=executor,
-                             progress=lambda done, total: bar.update(done - bar.n), batch=max(2, 2 * executor.workers))
+                             progress=lambda done, total: bar.update(done - bar.n))
     summary = exp.summary()
     if out is not None:
         write_experiment(exp, out, start)

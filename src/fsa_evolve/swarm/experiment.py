@@ -19,7 +19,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from fsa_evolve.atomic import write_atomic
-from fsa_evolve.executors import Executor
+from fsa_evolve.executors import Executor, stream
 from fsa_evolve.streams import Stream
 from fsa_evolve.swarm.onboard import SwarmConfig, SwarmRun, run_swarm
 from fsa_evolve.swarm.phenome import decode, dump_yaml
@@ -116,11 +116,11 @@ class Experiment:
 
 
 def run_experiment(start: bytes, config: SwarmConfig, *, seed: int, runs: int, executor: Executor,
-                   progress: Callable[[int, int], None] | None = None, batch: int = 4) -> Experiment:
+                   progress: Callable[[int, int], None] | None = None) -> Experiment:
     jobs = [RunJob(start, config, seed, r, keep=(r == 0)) for r in range(runs)]
     results: list[dict[str, Any]] = []
-    for k in range(0, runs, batch):
-        results += executor.map(run_job, jobs[k:k + batch])
+    for result in stream(executor, run_job, jobs):
+        results.append(result)
         if progress is not None:
             progress(len(results), runs)
     return Experiment(config, seed, [r["facts"] for r in results], results[0]["times"],
