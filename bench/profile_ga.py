@@ -135,6 +135,7 @@ def measure(clock: Clock, generations: int, population: int, seed: int) -> dict[
             "evaluations_per_s_generations": round(evaluations / spent["generations"], 1),
             "evaluations_per_s_run": round(evaluations / total, 1),
             "mean_episode_steps": round(episodes["steps"] / max(episodes["episodes"], 1), 2),
+            "episodes_per_evaluation": round(episodes["episodes"] / evaluations, 3),
             "us_per_evaluation": {k: round(v, 1) for k, v in split.items()},
             "overhead_over_episode": round(sum(v for k, v in split.items() if k != "episode") / split["episode"], 2)}
 
