@@ -41,6 +41,7 @@ GAINS = {"torso_lift_joint": (20000.0, 2000.0), "r_shoulder_pan_joint": (2000.0,
 TIPPED = np.radians(30.0)  # the box's up axis further than this from vertical
 MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means another IK branch
 PATH_ATTEMPTS = 8  # start poses tried (each with a random restart) before a path is called unreachable
+QUICK_SEEDS = 3  # random restarts (after the nominal pose) of the kinematics-only check of a path's corners
 TOOL_KEY = "@tool"
 
 
@@ -141,7 +142,13 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
     waypoints in a row may be missing. When the lines cannot be followed from the first
     corner's IK solution, they are followed backwards from the last corner's, then forwards
     again from other restarts: ``PATH_ATTEMPTS`` in all.
+
+    First, each corner is checked with collisions ignored (``corners_reachable``): the same IK
+    with fewer constraints, a few milliseconds against seconds for the full search of a path
+    that does not exist; a corner out of the arm's reach ends the search there.
     """
+    if not corners_reachable(kin, corners, axis):
+        return None
     rng = np.random.default_rng(0)
     for attempt in range(PATH_ATTEMPTS):
         backward = attempt % 2 == 1
@@ -155,6 +162,14 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
         if path is not None:
             return _reversed(path) if backward else path
     return None
+
+
+def corners_reachable(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis: Sequence[float]) -> bool:
+    """Whether every corner has a joint solution when collisions are ignored, from the nominal
+    pose or ``QUICK_SEEDS`` restarts (their own stream, so the path's restarts stay the same)."""
+    rng = np.random.default_rng(1)
+    return all(kin.ik(corner, x_axis_B=axis, angle_tolerance=0.2, seeds=kin.random_seeds(QUICK_SEEDS, rng=rng),
+                      check_collisions=False).reachable for corner in corners)
 
 
 def _reversed(segments: list[list[np.ndarray]]) -> list[list[np.ndarray]]:
