@@ -320,6 +320,8 @@ def performance_md() -> str:
     body = [[names[k], *(f"{r['us_per_evaluation'][k]:.0f}" for r in runs)] for k in first["us_per_evaluation"]]
     body += [["**per evaluation**", *(f"**{sum(r['us_per_evaluation'].values()):.0f}**" for r in runs)],
              ["steps per episode", *(f"{r['mean_episode_steps']:.1f}" for r in runs)],
+             ["episodes run per evaluation (a repeated FSA is evaluated once)",
+              *(f"{r['episodes_per_evaluation']:.2f}" for r in runs)],
              ["the GA around the episodes, × the episodes", *(f"{r['overhead_over_episode']:.2f}" for r in runs)],
              ["evaluations/s, generations", *(f"{r['evaluations_per_s_generations']:,.0f}" for r in runs)],
              ["evaluations/s, whole command", *(f"{r['command_evaluations_per_s']:,.0f}" for r in runs)]]
@@ -347,7 +349,18 @@ def performance_md() -> str:
              f"{r['wall_seconds'] / r['trials']:.2f}"] for r in odds["rows"]]
     lines += table(["FSA", "odds", "scenarios", "wall s", "s per scenario"], body,
                    [":--", ":--", "---:", "---:", "---:"])
-    lines += ["", source("drake.json", drake), "", source("drake_odds.json", odds), ""]
+    val = load("validate-reach-395.json")
+    t = val["trial_wall_seconds"]
+    lines += ["", f"`python bench/bench_validate.py`: the shipped reach FSA on {val['trials']} scenarios, each run "
+                  f"symbolically and in Drake, on {val['workers']} workers: {val['bench_wall_seconds']:.0f} s for the "
+                  f"command, {sum(t):.0f} s of trials in all (median {t[len(t) // 2]:.1f} s, slowest {t[-1]:.1f} s); "
+                  f"Drake {val['successes']}/{val['trials']}, symbolic {val['symbolic_successes']}/{val['trials']}, "
+                  f"{len(val['disagreements'])} disagreements. A free worker takes the next trial at once (no "
+                  "batches waiting for their slowest trial), and a path with a corner that IK cannot reach even "
+                  "with collisions ignored is refused after that check, in milliseconds, where the full search "
+                  "for a path takes seconds."]
+    lines += ["", source("drake.json", drake), "", source("drake_odds.json", odds), "",
+              source("validate-reach-395.json", val), ""]
     lines += ["## Through ROS", "", "`python bench/bench_ros.py`: a trial of the shipped FSAs through ROS on the "
               "simulated PR2 (2 robot loops, `--rate 4`) against the same trial in-process; the time in the "
               "skills, from the skill server's accounts: planning (IK in the skill server) and waiting on the "

@@ -26,6 +26,35 @@ def test_a_box_out_of_reach_is_not_pushed() -> None:
     assert result.moved == 0.0
 
 
+class CountedIk:
+    """The kinematics of the physics, with its IK queries counted by whether collisions count."""
+
+    def __init__(self, kin) -> None:
+        self.kin, self.calls = kin, {True: 0, False: 0}
+
+    def __getattr__(self, name):
+        return getattr(self.kin, name)
+
+    def ik(self, *args, **kwargs):
+        self.calls[kwargs.get("check_collisions", True)] += 1
+        return self.kin.ik(*args, **kwargs)
+
+
+def test_a_path_to_a_corner_beyond_the_arm_is_refused_by_the_quick_check_alone() -> None:
+    """A push 1.05 m ahead: IK without collisions reaches its start but not its end, so not one
+    collision-checked query runs; a push in reach passes the check and gets its path."""
+    from fsa_evolve.drake.physics import cartesian_path, tool_target
+    from fsa_evolve.drake.reachability import kinematics
+
+    kin = CountedIk(kinematics(TableSpec()))
+    far, axis = tool_target("push", 1.05, -0.2, TableSpec(), Item())
+    assert cartesian_path(kin, [np.array(far) - [0.05, 0, 0], np.array(far) + [0.11, 0, 0]], axis) is None
+    assert kin.calls == {True: 0, False: 2}
+    near, axis = tool_target("push", 0.6, -0.2, TableSpec(), Item())
+    path = cartesian_path(kin, [np.array(near) - [0.05, 0, 0], np.array(near) + [0.11, 0, 0]], axis)
+    assert path is not None and kin.calls[False] == 4 and kin.calls[True] > 1
+
+
 def test_a_short_push_fails_the_distance_rule() -> None:
     result = simulate_push(0.6, -0.2, distance=0.02, min_move=0.05)
     assert result.outcome == "failed" and "less than 5 cm" in result.reason
