@@ -15,7 +15,8 @@ from typing import Iterator
 
 import psutil
 
-from fsa_evolve.ros.processes import free_port, master_is_up, stop_group, stop_logged_under  # noqa: F401
+from fsa_evolve.ros.processes import (MasterFailed, free_port, master_is_up, stop_group,  # noqa: F401
+                                      stop_logged_under, wait_for_master)
 
 
 class RoscoreFailed(RuntimeError):
@@ -45,27 +46,10 @@ class Roscore:
         with open(log, "ab") as out:
             self.proc = subprocess.Popen(["roscore", "-p", str(self.port)], env=self.env, stdout=out,
                                          stderr=subprocess.STDOUT, start_new_session=True)
-        deadline = time.monotonic() + self.timeout
-        while not (master_is_up(self.env["ROS_MASTER_URI"]) and self._answered_by_own_master()):
-            if self.proc.poll() is not None:
-                lines = log.read_text(errors="replace").strip().splitlines()
-                raise RoscoreFailed(f"roscore on port {self.port} exited with status {self.proc.returncode}: "
-                                    f"{lines[-1] if lines else 'no output'} (see {log})")
-            if time.monotonic() > deadline:
-                raise RoscoreFailed(f"roscore did not answer on port {self.port} within {self.timeout} s (see {log})")
-            time.sleep(0.1)
-
-    def _answered_by_own_master(self) -> bool:
-        """The master on the port is this roscore's, not another test run's that took the port
-        first (tests on two workers each start roscores)."""
         try:
-            pid = int(xmlrpc.client.ServerProxy(self.env["ROS_MASTER_URI"]).getPid("/fsa_evolve_test")[2])
-            ours = {self.proc.pid, *(c.pid for c in psutil.Process(self.proc.pid).children(recursive=True))}
-        except (OSError, xmlrpc.client.Error, psutil.Error, ValueError):
-            return False
-        if pid not in ours:
-            raise RoscoreFailed(f"another master answers on port {self.port} (pid {pid})")
-        return True
+            wait_for_master(self.env["ROS_MASTER_URI"], self.timeout, self.proc, log)
+        except MasterFailed as exc:
+            raise RoscoreFailed(str(exc)) from None
 
     def kill(self) -> None:
         """SIGKILL the roscore, its master and its rosout (roslaunch puts each in a session of

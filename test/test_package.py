@@ -151,6 +151,22 @@ def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path
     assert (tmp_path / "ros" / "roscore.out").read_text().count("started roslaunch server") == 2  # two tries
 
 
+@pytest.mark.ros
+def test_a_roscore_given_the_port_of_another_masters_does_not_take_that_master_for_its_own(tmp_path,
+                                                                                         monkeypatch) -> None:
+    """Two roscores at once (two test workers, two validation workers): the second, handed the
+    port the first's master holds, sees a master answer there, finds it is not its own and
+    moves to another port, rather than running its tests against the other's master."""
+    import rosutil
+
+    with roscore(tmp_path / "first") as first:
+        taken = int(first["ROS_MASTER_URI"].rsplit(":", 1)[1])
+        ports, real = iter([taken]), rosutil.free_port
+        monkeypatch.setattr(rosutil, "free_port", lambda: next(ports, None) or real())
+        with roscore(tmp_path / "second", timeout=10) as second:
+            assert second["ROS_MASTER_URI"] != first["ROS_MASTER_URI"]
+
+
 @pytest.mark.parametrize("workers", [[], ["-n", "2", "--dist", "loadfile"]], ids=["serial", "two-workers"])
 def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path, workers) -> None:
     """The check at the end of every test run, on a run whose one test leaks a `sleep` (on two

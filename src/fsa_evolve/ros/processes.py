@@ -14,7 +14,9 @@ import socket
 import subprocess
 import time
 import xmlrpc.client
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 import psutil
 
@@ -25,27 +27,49 @@ def free_port() -> int:
         return sock.getsockname()[1]
 
 
-def master_is_up(uri: str) -> bool:
-    proxy = xmlrpc.client.ServerProxy(uri)
+@contextmanager
+def _answer_within(seconds: float) -> Iterator[None]:
+    """XML-RPC calls in the block give up after ``seconds`` (a master that hangs cannot)."""
     old = socket.getdefaulttimeout()
-    socket.setdefaulttimeout(1.0)
+    socket.setdefaulttimeout(seconds)
     try:
-        code, _, _ = proxy.getSystemState("/fsa_evolve")
+        yield
+    finally:
+        socket.setdefaulttimeout(old)
+
+
+def master_is_up(uri: str) -> bool:
+    try:
+        with _answer_within(1.0):
+            code, _, _ = xmlrpc.client.ServerProxy(uri).getSystemState("/fsa_evolve")
         return code == 1
     except (OSError, xmlrpc.client.Error):
         return False
-    finally:
-        socket.setdefaulttimeout(old)
 
 
 class MasterFailed(RuntimeError):
     """roscore exited, or its master did not answer in time."""
 
 
+def _own_master(uri: str, proc: subprocess.Popen) -> bool:
+    """Whether the master answering at ``uri`` runs under ``proc`` (its roscore); ``MasterFailed``
+    if another process's master answers there (a port found free, then taken by another roscore)."""
+    try:
+        with _answer_within(1.0):
+            pid = int(xmlrpc.client.ServerProxy(uri).getPid("/fsa_evolve")[2])
+        ours = {proc.pid, *(child.pid for child in psutil.Process(proc.pid).children(recursive=True))}
+    except (OSError, xmlrpc.client.Error, psutil.Error, ValueError):
+        return False
+    if pid not in ours:
+        raise MasterFailed(f"another master (pid {pid}) answers at {uri}, not the one roscore {proc.pid} started")
+    return True
+
+
 def wait_for_master(uri: str, timeout: float, proc: subprocess.Popen, log: Path) -> None:
-    """Wait until the master at ``uri`` answers; ``MasterFailed`` if ``proc`` (its roscore) exits first."""
+    """Wait until the master at ``uri`` answers and is the one ``proc`` (its roscore) started;
+    ``MasterFailed`` if ``proc`` exits first or another master holds the port."""
     deadline = time.monotonic() + timeout
-    while not master_is_up(uri):
+    while not (master_is_up(uri) and _own_master(uri, proc)):
         if proc.poll() is not None:
             lines = log.read_text(errors="replace").strip().splitlines() if log.exists() else []
             raise MasterFailed(f"roscore for {uri} exited with status {proc.returncode}: "

@@ -35,7 +35,7 @@ from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.evaluation import wilson_interval
 from fsa_evolve.executors import Executor, stream
 from fsa_evolve.fsa import Episode
-from fsa_evolve.ros.processes import free_port, stop_group, stop_logged_under, wait_for_master
+from fsa_evolve.ros.processes import MasterFailed, free_port, stop_group, stop_logged_under, wait_for_master
 from fsa_evolve.runtime import Plan
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.tasks import Task, task_ref
@@ -158,7 +158,10 @@ class _Loop:
 
     def start(self, task: str, rate: float, budget: int) -> None:
         self._spawn("roscore", ["roscore", "-p", str(self.port)])
-        wait_for_master(self.env["ROS_MASTER_URI"], STARTUP_TIMEOUT, self.procs[0], self.home / "roscore.out")
+        try:
+            wait_for_master(self.env["ROS_MASTER_URI"], STARTUP_TIMEOUT, self.procs[0], self.home / "roscore.out")
+        except MasterFailed as exc:
+            raise RosValidationFailed(f"validate --backend ros: a worker's {exc}") from None
         self._spawn("launch", ["roslaunch", "fsa_evolve", "simulation.launch", f"task:={task}", f"rate:={rate}",
                                f"budget:={budget}"])
 
