@@ -102,3 +102,15 @@ def test_a_bred_child_is_the_same_whether_its_parents_were_decoded_before_or_not
     warm = [breed(job) for job in jobs]
     assert warm == cold
     assert warm[0][0] is parents[0]  # an elite is carried over as it came
+
+
+def test_a_task_named_by_an_equal_string_keeps_the_generation_in_memory() -> None:
+    """Workers unpickle the task's name anew; an equal name is the same task."""
+    fsa = population(get_task("stack"), 1, seed=3)[0]
+    forget()
+    GenerationEvaluator("stack", seed=4, trials=1, budget=40)((fsa, 0))
+    memo = evaluation._memos.value
+    GenerationEvaluator("".join(["st", "ack"]), seed=4, trials=1, budget=40)((fsa, 0))
+    assert evaluation._memos.value is memo and fsa in memo.results
+    memo.enter(("reach", 4, 1, 40, 0))
+    assert fsa not in memo.results

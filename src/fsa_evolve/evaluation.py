@@ -65,9 +65,10 @@ class _GenerationMemo:
 
     def enter(self, scope: tuple[Any, ...]) -> None:
         old = self.scope
-        # A task object (not a name) is compared by identity: the memo holds it, so its id
-        # cannot be reused by another object while the scope lasts.
-        same = old is not None and old[0] is scope[0] and old[1:] == scope[1:]
+        # A task name is compared by value, a task object by identity (the memo holds it, so
+        # its id cannot be reused by another object while the scope lasts).
+        same = (old is not None and old[1:] == scope[1:]
+                and (old[0] is scope[0] or (isinstance(scope[0], str) and old[0] == scope[0])))
         if not same:
             self.scope, self.results, self.states = scope, {}, []
 
