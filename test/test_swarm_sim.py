@@ -228,13 +228,14 @@ def test_a_run_records_for_its_animation_the_open_links_who_touches_and_which_au
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from fsa_evolve.swarm.arena import Arena, _upper_pairs  # noqa: E402
+from fsa_evolve.swarm import kernels  # noqa: E402
+from fsa_evolve.swarm.arena import COMPILED_PILLARS, Arena, _upper_pairs  # noqa: E402
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.integers(2, 90), st.floats(0.005, 0.2), st.booleans(), st.integers(0, 2**32 - 1), st.booleans())
-def test_the_k_d_tree_finds_exactly_the_pairs_the_distance_matrix_gives_in_its_order(n, cutoff, inclusive, seed,
-                                                                                    grid):
+@given(st.integers(2, 150), st.floats(0.005, 0.2), st.booleans(), st.integers(0, 2**32 - 1), st.booleans())
+def test_the_k_d_tree_and_the_cell_grid_find_exactly_the_pairs_the_distance_matrix_gives_in_its_order(
+        n, cutoff, inclusive, seed, grid):
     rng = np.random.default_rng(seed)
     xy = rng.random((n, 2)) * 0.4
     if grid:  # many equal distances, some exactly at the cutoff
@@ -243,20 +244,43 @@ def test_the_k_d_tree_finds_exactly_the_pairs_the_distance_matrix_gives_in_its_o
     d = np.hypot(x[None, :] - x[:, None], y[None, :] - y[:, None])
     inside = (d <= cutoff) if inclusive else (d < cutoff)
     i, j = np.nonzero(inside & np.triu(np.ones((n, n), dtype=bool), 1))
-    a, b, dab = _upper_pairs(x, y, cutoff, inclusive)
-    assert a.tolist() == i.tolist() and b.tolist() == j.tolist()
-    assert np.array_equal(dab, d[i, j])
+    for a, b, dab in (_upper_pairs(x, y, cutoff, inclusive), kernels.pairs(x, y, cutoff, inclusive)):
+        assert a.tolist() == i.tolist() and b.tolist() == j.tolist()
+        assert np.array_equal(dab, d[i, j])
 
 
-def test_a_large_swarm_runs_the_same_with_all_pairs_or_a_k_d_tree():
+def _same_runs(a, b) -> None:
+    for key in ("x", "y", "theta", "fitness", "instruction", "clustered", "touching", "automaton"):
+        assert np.array_equal(getattr(a, key), getattr(b, key)), key
+    assert a.phenomes == b.phenomes and a.counts == b.counts and a.counts["links"] > 0
+    assert len(a.links) == len(b.links) and all(np.array_equal(p, q) for p, q in zip(a.links, b.links))
+
+
+def test_a_large_swarm_runs_the_same_with_all_pairs_a_k_d_tree_or_the_compiled_cell_grid():
     base = SwarmConfig()
     config = SwarmConfig(robots=100, minutes=1.0, arena=dataclasses.replace(base.arena.scaled(100), sensor_noise=3.0))
-    dense = run_swarm(START, config, seed=3, neighbours="dense")
-    tree = run_swarm(START, config, seed=3, neighbours="tree")
-    for key in ("x", "y", "theta", "fitness", "instruction", "clustered", "touching", "automaton"):
-        assert np.array_equal(getattr(dense, key), getattr(tree, key)), key
-    assert dense.phenomes == tree.phenomes and dense.counts == tree.counts and dense.counts["links"] > 0
-    assert all(np.array_equal(p, q) for p, q in zip(dense.links, tree.links))
+    dense = run_swarm(START, config, seed=3, neighbours="dense", kernels="numpy")
+    _same_runs(dense, run_swarm(START, config, seed=3, neighbours="tree", kernels="numpy"))
+    _same_runs(dense, run_swarm(START, config, seed=3))
+
+
+@pytest.mark.parametrize("arena", [dataclasses.replace(OBSTACLE_ARENA, dead_sensors=0.2), ArenaConfig()])
+def test_the_compiled_kernels_run_the_swarm_the_numpy_arena_runs(arena):
+    config = SwarmConfig(minutes=2.0, arena=arena, reduction="plausibility")
+    _same_runs(run_swarm(START, config, seed=5, kernels="numpy"), run_swarm(START, config, seed=5))
+
+
+def test_hooks_and_many_pillars_keep_the_numpy_arena():
+    poses = np.array([[0.1, 0.1, 0.0], [0.2, 0.2, 0.0]])
+    rng = np.random.default_rng(1)
+    assert Arena(ArenaConfig(), poses, rng).compiled and not Arena(ArenaConfig(), poses, rng, kernels="numpy").compiled
+    assert not Arena(dataclasses.replace(ArenaConfig(), hook_rate=0.05), poses, rng).compiled
+    many = dataclasses.replace(ArenaConfig(width=3.0), pillars=tuple((0.3 * k + 0.4, 0.6, 0.02)
+                                                                    for k in range(COMPILED_PILLARS)))
+    assert not Arena(many, poses, rng).compiled
+    assert Arena(dataclasses.replace(many, pillars=many.pillars[1:]), poses, rng).compiled
+    with pytest.raises(ValueError, match="kernels 'jit'"):
+        Arena(ArenaConfig(), poses, rng, kernels="jit")
 
 
 def test_hooking_connectors_keep_all_pairs():

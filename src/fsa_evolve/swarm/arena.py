@@ -1,6 +1,7 @@
 """A Jasmine arena: differential-drive bodies, six IR proximity sensors, walls, pillars, pushing.
 
-Vectorised with numpy across robots. Units: metres, seconds, radians; the arena spans
+Each phase runs as one compiled kernel (``kernels``, numba) by default, or as numpy operations
+across robots (``kernels="numpy"``, the reference the kernels match float for float). Units: metres, seconds, radians; the arena spans
 x in [0, width], y in [0, length]. A body is a disc of ``body_radius`` (a 3 x 3 cm Jasmine).
 Sensor k (1..6) looks along heading + 60 (k - 1) degrees and sees, within +-30 degrees, the
 nearest surface: its reading is 255 (1 - gap / ir_range)^2 (0 beyond ``ir_range``, 255
@@ -23,6 +24,8 @@ _MOVE, _BACKWARD, _LEFT, _RIGHT = (int(i) for i in (Instruction.MOVE, Instructio
 
 SENSOR_ANGLES = np.deg2rad(60.0 * np.arange(6))
 _RAY_ANGLES = (SENSOR_ANGLES[:, None] + np.deg2rad(np.array([-25.0, 0.0, 25.0]))[None, :]).ravel()
+_NO_MASK = np.zeros((0, 6))
+_CODES = np.array([_MOVE, _BACKWARD, _LEFT, _RIGHT])
 
 
 @dataclass(frozen=True)
@@ -60,6 +63,8 @@ OBSTACLE_ARENA = ArenaConfig(pillars=((0.20, 0.30, 0.04), (0.50, 0.55, 0.05), (0
 
 SPARSE_FROM = 64  # robots from which "auto" finds neighbours with a k-d tree instead of all pairs
 NEIGHBOURS = ("auto", "dense", "tree")
+KERNELS = ("compiled", "numpy")
+COMPILED_PILLARS = 8  # from 8 pillars numpy sums a body's pushes pairwise; the compiled kernels do not
 
 
 def _upper_pairs(x: np.ndarray, y: np.ndarray, cutoff: float, inclusive: bool
@@ -81,17 +86,23 @@ def _upper_pairs(x: np.ndarray, y: np.ndarray, cutoff: float, inclusive: bool
 class Arena:
     """Poses of N robots and one step of physics and sensing; ``rng`` is the world's noise.
 
-    Neighbours come from all pairs (``neighbours="dense"``, n x n matrices) or from a k-d
-    tree (``"tree"``: cost grows with the robots, not their square); ``"auto"`` takes the tree
-    from ``SPARSE_FROM`` robots. Both give the same pairs in the same order and the same
-    distances, so the same run. Hooking connectors (``hook_rate`` > 0) need all pairs.
+    ``kernels="compiled"`` (the default) runs each phase as a compiled kernel that finds pairs
+    by trying all of them below 64 robots and in a grid of cells above; ``"numpy"`` runs numpy
+    operations, with neighbours from all pairs (``neighbours="dense"``, n x n matrices) or
+    from a k-d tree (``"tree"``: cost grows with the robots, not their square), ``"auto"``
+    taking the tree from ``SPARSE_FROM`` robots. All give the same pairs in the same order
+    and the same distances, so the same run. Hooking connectors (``hook_rate`` > 0) need the
+    numpy arena's n x n pairs, and ``COMPILED_PILLARS`` or more pillars its row sums: such
+    arenas run on numpy whatever ``kernels`` says (``compiled`` tells).
     ``keep``: pairs up to this centre distance are kept in ``close`` after each tick for the
     caller (links), besides those sensing needs."""
 
     def __init__(self, config: ArenaConfig, pose: np.ndarray, rng: np.random.Generator, *, keep: float = 0.0,
-                 neighbours: str = "auto") -> None:
+                 neighbours: str = "auto", kernels: str = "compiled") -> None:
         if neighbours not in NEIGHBOURS:
             raise ValueError(f"neighbours {neighbours!r}: one of {', '.join(NEIGHBOURS)}")
+        if kernels not in KERNELS:
+            raise ValueError(f"kernels {kernels!r}: one of {', '.join(KERNELS)}")
         self.c = config
         self.rng = rng
         self.x = np.array(pose[:, 0], dtype=float)
@@ -99,10 +110,16 @@ class Arena:
         self.theta = np.array(pose[:, 2], dtype=float)
         self.n = len(self.x)
         p = np.array(config.pillars, dtype=float).reshape(-1, 3)
-        self.px, self.py, self.pr = p[:, 0], p[:, 1], p[:, 2]
+        self.px, self.py, self.pr = (np.ascontiguousarray(p[:, k]) for k in range(3))
         self.contacts = np.zeros(self.n, dtype=int)  # bodies, walls and pillars touched after the last tick
         self.robot_contacts = np.zeros(self.n, dtype=int)
-        self.sparse = config.hook_rate == 0 and (neighbours == "tree" or (neighbours == "auto" and self.n >= SPARSE_FROM))
+        self.compiled = kernels == "compiled" and config.hook_rate == 0 and len(self.px) < COMPILED_PILLARS
+        self.sparse = config.hook_rate == 0 and (self.compiled or neighbours == "tree"
+                                                  or (neighbours == "auto" and self.n >= SPARSE_FROM))
+        if self.compiled:
+            from fsa_evolve.swarm import kernels as compiled
+
+            self._k = compiled
         self.keep = max(keep, config.ir_range + 2 * config.body_radius)
         empty = np.zeros(0, dtype=np.intp)
         # After each tick: the pairs i < j within ``keep`` (row-major order) and their distances.
@@ -113,6 +130,7 @@ class Arena:
             self._diag = np.eye(self.n, dtype=bool)
             self.hooked = np.zeros((self.n, self.n), dtype=bool)  # upper triangle: pairs held together
         self.alive = rng.random((self.n, 6)) >= config.dead_sensors if config.dead_sensors > 0 else None
+        self._alive_f = self.alive.astype(float) if self.alive is not None else None
 
     @property
     def pose(self) -> np.ndarray:
@@ -127,11 +145,19 @@ class Arena:
             touching = (self.dist < 2 * c.body_radius + c.contact_margin) & self._upper
             draw = self.rng.random((2, self.n, self.n))
             self.hooked = (self.hooked & (draw[0] >= c.unhook_rate)) | (touching & (draw[1] < c.hook_rate))
+        h = c.tick / c.substeps
+        if self.compiled:
+            noise = self.rng.standard_normal((2, self.n))
+            self.x, self.y, self.theta, moved = self._k.move(
+                self.x, self.y, self.theta, np.asarray(instruction, dtype=np.int64),
+                np.asarray(param, dtype=np.float64), noise, _CODES, c.max_speed * h, c.max_turn * h,
+                c.motion_noise, c.substeps, c.body_radius, c.width, c.length, c.wall_slip, self.px, self.py, self.pr)
+            self.update_contacts()
+            return moved
         scale = param * (1.0 / 255.0)
         v = ((instruction == _MOVE) * 1.0 - (instruction == _BACKWARD)) * scale
         w = ((instruction == _LEFT) * 1.0 - (instruction == _RIGHT)) * scale
         noise = self.rng.standard_normal((2, self.n))
-        h = c.tick / c.substeps
         v = v * (c.max_speed * h) * (1.0 + c.motion_noise * noise[0])
         w = w * (c.max_turn * h) * (1.0 + c.motion_noise * noise[1])
         x0, y0 = self.x, self.y
@@ -188,6 +214,11 @@ class Arena:
         it once after placing bodies by hand)."""
         c = self.c
         r, m = c.body_radius, c.contact_margin
+        if self.compiled:
+            i, j, d, self.robot_contacts, self.contacts = self._k.contacts(
+                self.x, self.y, r, m, self.keep, c.width, c.length, self.px, self.py, self.pr)
+            self.close = i, j, d
+            return
         if self.sparse:
             self.close = i, j, d = _upper_pairs(self.x, self.y, self.keep, inclusive=True)
             touch = d < 2 * r + m
@@ -222,6 +253,13 @@ class Arena:
         """N x 6 sensor bytes (h1..h6) for the current poses."""
         c = self.c
         r = c.body_radius
+        if self.compiled:
+            value, who, dx, dy, gap = self._k.sense_geometry(self.x, self.y, self.theta, *self.close, r, c.ir_range,
+                                                             c.width, c.length, self.px, self.py, self.pr, _RAY_ANGLES)
+            noise = self.rng.standard_normal(value.shape)
+            alive = self._alive_f if self.alive is not None else _NO_MASK
+            return self._k.sense_finish(value, who, np.arctan2(dy, dx), gap, self.theta, c.ir_range, noise,
+                                        c.sensor_noise, alive)
         # walls: three rays per sensor cone, nearest hit (a ray never starts on a wall: bodies keep r off it).
         # A ray is never shorter than the distance to the nearest wall, so a body farther than the
         # IR range (and a micrometre, against rounding) from every wall reads exactly 0 from walls.
@@ -294,3 +332,15 @@ def random_poses(config: ArenaConfig, n: int, rng: np.random.Generator, min_gap:
     if len(poses) < n:
         raise ValueError(f"cannot place {n} robots in a {config.width} x {config.length} m arena")
     return np.array(poses)
+
+
+def warm_kernels() -> None:
+    """Compile (or load from numba's cache) the arena's kernels for the types it passes, so a
+    first run, node or test does not wait for the compiler (``make deps`` calls it)."""
+    from fsa_evolve.swarm import kernels
+
+    rng = np.random.default_rng(0)
+    arena = Arena(OBSTACLE_ARENA, random_poses(OBSTACLE_ARENA, 2, rng), rng)
+    arena.step(np.array([_MOVE, _LEFT]), np.array([100, 100]))
+    arena.sense()
+    kernels.meetings(arena.x, arena.y, *arena.close, 0.02, 0.1, np.full(2, -1, np.int64))

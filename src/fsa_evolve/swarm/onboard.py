@@ -31,6 +31,7 @@ from fsa_evolve.streams import Stream
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
 from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
+from fsa_evolve.swarm.kernels import meetings
 from fsa_evolve.swarm.phenome import compiled_phenome, decode_cached, encode
 
 RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitness timer": 2,
@@ -219,14 +220,15 @@ def run_swarm(start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, ru
               progress: Callable[[int, int], None] | None = None,
               snapshot_minutes: tuple[float, ...] = (), evolve: bool = True,
               key: tuple[int, ...] | None = None, poses: np.ndarray | None = None,
-              neighbours: str = "auto") -> SwarmRun:
+              neighbours: str = "auto", kernels: str = "compiled") -> SwarmRun:
     """One on-line, on-board evolution run from every robot holding ``start`` (or robot i
     holding ``start[i]``), at random poses unless ``poses`` (robots x 3) are given; with
     ``evolve=False`` the robots only run their automata (no mutation, no links). Randomness:
     the SeedSequence ``(seed, key)``, key ``(Stream.SWARM, run)`` unless given.
-    ``neighbours``: how the arena finds them (``Arena``; the run is the same either way)."""
+    ``neighbours`` and ``kernels``: how the arena finds neighbours and computes (``Arena``; the
+    run is the same either way)."""
     swarm = Swarm(start, config, seed, run, snapshot_minutes=snapshot_minutes, key=key, poses=poses,
-                  neighbours=neighbours)
+                  neighbours=neighbours, kernels=kernels)
     for k in range(1, config.ticks + 1):
         swarm.tick(k, evolve=evolve)
         if progress is not None and k % 750 == 0:
@@ -240,7 +242,7 @@ class Swarm:
 
     def __init__(self, start: bytes | Sequence[bytes], config: SwarmConfig, seed: int, run: int = 0, *,
                  snapshot_minutes: tuple[float, ...] = (), key: tuple[int, ...] | None = None,
-                 poses: np.ndarray | None = None, neighbours: str = "auto") -> None:
+                 poses: np.ndarray | None = None, neighbours: str = "auto", kernels: str = "compiled") -> None:
         if config.reduction not in REDUCTIONS:
             raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
         self.config, self.seed, self.run = config, seed, run
@@ -250,7 +252,7 @@ class Swarm:
         self.robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
         n = self.n = config.robots
         self.arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses,
-                           world_rng, keep=config.comm_range[1], neighbours=neighbours)
+                           world_rng, keep=config.comm_range[1], neighbours=neighbours, kernels=kernels)
         self.phenome = [start] * n if isinstance(start, bytes) else list(start)
         if len(self.phenome) != n:
             raise ValueError(f"{len(self.phenome)} start phenomes for {n} robots")
@@ -260,7 +262,7 @@ class Swarm:
         self.next_mutation = config.mutation_period * np.array([r.random() for r in self.robot_rng]) + 1e-9
         self.link_of: list[_Link | None] = [None] * n
         self.links: list[_Link] = []
-        self.met: dict[int, int] = {}  # robot -> the last robot it linked with, while they stay in range
+        self.partner = np.full(n, -1, dtype=np.int64)  # the last robot each linked with, while they stay in range
         self.peak_ram = np.array([ram_need(p) for p in self.phenome])
         self.counts = {"mutations": 0, "mutations_not_applied": 0, "mutations_rejected": 0, "links": 0,
                        "clones": 0, "links_broken": 0, "links_without_transfer": 0, "instructions_as_idle": 0}
@@ -340,24 +342,15 @@ class Swarm:
     def _meet(self, t: float) -> None:
         """Robots newly in range open a link: the fitter sends its phenome to the other."""
         config, arena = self.config, self.arena
-        cmin, cmax = config.comm_range
-        if self.met:
-            met = np.array(list(self.met.items()))
-            for i in met[arena.distances(met[:, 0], met[:, 1]) > cmax, 0].tolist():
-                del self.met[i]
-        a, b, d = arena.close  # pairs a < b in row-major order
-        near = d <= cmax
-        a, b, d = a[near], b[near], d[near]
-        ready = d >= cmin
-        if not ready.any():
+        a, b, crowd = meetings(arena.x, arena.y, *arena.close, *config.comm_range, self.partner)
+        if not len(a):
             return
-        crowd = np.bincount(a, minlength=self.n) + np.bincount(b, minlength=self.n)
-        fitness, phenome, link_of = self.fitness, self.phenome, self.link_of
-        for i, j in zip(a[ready].tolist(), b[ready].tolist()):
-            if link_of[i] or link_of[j] or self.met.get(i) == j or crowd[i] > config.crowd_limit \
+        fitness, phenome, link_of, partner = self.fitness, self.phenome, self.link_of, self.partner
+        for i, j in zip(a.tolist(), b.tolist()):
+            if link_of[i] or link_of[j] or partner[i] == j or crowd[i] > config.crowd_limit \
                     or crowd[j] > config.crowd_limit:
                 continue
-            self.met[i], self.met[j] = j, i
+            partner[i], partner[j] = j, i
             self.counts["links"] += 1
             if fitness[i] == fitness[j] or phenome[i] == phenome[j]:
                 self.counts["links_without_transfer"] += 1
