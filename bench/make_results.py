@@ -381,14 +381,23 @@ def performance_md() -> str:
         lines += [source(f"ros-{task}.json", load(f"ros-{task}.json")), ""]
     swarm = load("swarm.json")
     lines += ["## The swarm simulator", "", "`python bench/bench_swarm.py`, one core, one on-line evolution run at "
-              "the paper's density (the arena grows with the robots). From 64 robots the arena finds neighbours "
-              "with a k-d tree instead of all pairs (the same pairs, the same run):", ""]
-    body = [[str(r["robots"]), f"{r['minutes']:g}", r["reduction"], f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m",
-             f"{r['wall_s_median']:.2f}", f"{r['times_real_time']:,.0f}", f"{r['us_per_robot_tick']:.1f}"]
-            for r in swarm["rows"]]
-    lines += table(["robots", "minutes", "reduction", "arena", "wall s (median)", "× real time",
-                    "µs per robot and tick"], body, ["---:", "---:", ":--", ":--", "---:", "---:", "---:"])
-    lines += ["", source("swarm.json", swarm), ""]
+              "the paper's density (the arena grows with the robots), with the arena's compiled kernels (the "
+              "default) and with its numpy operations (the same runs, float for float). Neighbours come from "
+              "all pairs below 64 robots and from a cell grid (numpy: a k-d tree) above:", ""]
+    body = [[str(r["robots"]), f"{r['minutes']:g}", r["reduction"], r["kernels"],
+             f"{r['arena_m'][0]:.2f} × {r['arena_m'][1]:.2f} m", f"{r['wall_s_median']:.2f}",
+             f"{r['times_real_time']:,.0f}", f"{r['us_per_robot_tick']:.1f}"] for r in swarm["rows"]]
+    lines += table(["robots", "minutes", "reduction", "kernels", "arena", "wall s (median)", "× real time",
+                    "µs per robot and tick"], body, ["---:", "---:", ":--", ":--", ":--", "---:", "---:", "---:"])
+    compiled = [r for r in swarm["rows"] if r["kernels"] == "compiled" and r["reduction"] == "none"]
+    per = [r["us_per_robot_tick"] for r in compiled]
+    lines += ["", f"With the compiled kernels the cost per robot and tick stays within {max(per) / min(per):.1f} × of "
+              f"its smallest from {compiled[0]['robots']} to {compiled[-1]['robots']:,} robots; from a few hundred "
+              "robots it is the robots' own work (stepping their automata, mutating, decoding new phenomes) "
+              "more than the arena's, which is why numpy comes close there. The paper's study "
+              f"at {swarm['study']['runs']} runs, `{swarm['study']['command']}` (2 workers, the whole command: "
+              f"runs, collision-avoidance tests, figures, files), took {swarm['study']['wall_s']:.0f} s.", "",
+              source("swarm.json", swarm), ""]
     upload = load("upload.json")
     lines += ["## Uploads", "", "Time per 512-byte upload through the simulated station (a pseudo-terminal: "
               "its own latency is well under a millisecond), from the reliability bench of "
