@@ -73,20 +73,39 @@ def _band(histories: Sequence[Sequence[dict[str, Any]]], key: str = "best_so_far
     return np.arange(length), table.mean(axis=0), table.min(axis=0), table.max(axis=0)
 
 
+def _held_out(history: Sequence[dict[str, Any]]) -> tuple[list[int], list[float]]:
+    rows = [row for row in history if "holdout" in row]
+    return [row["generation"] for row in rows], [100 * row["holdout"]["success_rate"] for row in rows]
+
+
 def plot_seeds(histories: Sequence[Sequence[dict[str, Any]]], out: Path, *, title: str) -> Path:
+    """Best fitness so far of every seed (its best noisy score), and, when the runs recorded
+    it, what that FSA does on the run's fixed held-out scenarios."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4))
+    held = all(_held_out(h)[0] for h in histories)
+    fig, axes = plt.subplots(2 if held else 1, 1, figsize=(7, 7 if held else 4), sharex=True, squeeze=False)
+    ax = axes[0][0]
     gens, mean, low, high = _band(histories)
     ax.fill_between(gens, low, high, color="#90caf9", alpha=0.5, label=f"best to worst of {len(histories)} seeds")
     ax.plot(gens, mean, color="#1565c0", label="mean over seeds")
     for history in histories:
         ax.plot([row["generation"] for row in history], [row["best_so_far"] for row in history],
                 color="#1565c0", alpha=0.15, linewidth=0.8)
-    ax.set_xlabel("generation")
-    ax.set_ylabel("best fitness so far (lower is better)")
+    ax.set_ylabel("best fitness so far (lower is better;\nits best noisy score)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend()
+    if held:
+        ax_held = axes[1][0]
+        for k, history in enumerate(histories):
+            g, rate = _held_out(history)
+            ax_held.step(g, rate, where="post", color="#2e7d32", alpha=0.35, linewidth=0.9,
+                         label="each seed's best so far on its held-out scenarios" if k == 0 else None)
+        ax_held.set_ylim(-2, 102)
+        ax_held.set_ylabel("success (%)")
+        ax_held.grid(alpha=0.3)
+        ax_held.legend(fontsize=8, loc="lower right")
+    axes[-1][0].set_xlabel("generation")
     return _save(fig, out, dpi=110)
 
 

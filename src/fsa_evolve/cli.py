@@ -260,6 +260,10 @@ def cmd_evolve(args: argparse.Namespace) -> int:
           f"(stopped: {result.stop_reason}), {result.evaluations} evaluations, {seconds:.1f} s")
     print(f"confirmed on {c['trials']} fresh scenarios: {c['success_rate']:.0%} success "
           f"(95 % CI {low:.0%} to {high:.0%}), {len(result.best)} states")
+    t = summary.get("stop_test")
+    if t is not None and result.stop_reason == "target":
+        print(f"stop test: {t['successes']}/{t['trials']} fresh scenarios; an FSA at {t['floor']:.0%} success or "
+              f"worse does this well with a chance of {t['p_value']:.2g} (passing needed {t['level']:.3g})")
     print(f"  FSA file:    {best}")
     print(f"  statistics:  {out / 'stats.jsonl'}")
     print(f"  pictures:    {', '.join(str(p) for p in pictures)}")

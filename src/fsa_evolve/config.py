@@ -48,6 +48,16 @@ class EvolutionConfig:
     target_fitness: float | None = _setting(None, "number")  # stop when the generation's best reaches it
     stall_generations: int | None = _setting(None, "int", minimum=1)  # stop after this many generations
     # without improvement
+    # The staged stop rule: with a target success rate, a generation's best that reaches the
+    # target fitness is re-tested on 100, then 300, then 1,000 fresh scenarios and passes only
+    # when an exact binomial test puts it above target_success - 0.02 (5 % error over the stages).
+    target_success: float | None = _setting(None, "prob")
+    holdout_every: int | None = _setting(10, "int", minimum=1)  # re-test the best so far on the fixed
+    holdout_trials: int = _setting(100, "int", minimum=1)  # held-out scenarios every so many generations
+    islands: int = _setting(1, "int", minimum=1)  # populations that evolve apart, the best of each
+    migration_every: int = _setting(10, "int", minimum=1)  # moving to the next island this often
+    restart_after: int | None = _setting(None, "int", minimum=1)  # stalled generations before the
+    # population restarts from the best so far: half its mutants, half new random genomes
 
     def to_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -97,6 +107,11 @@ def make_config(
     if config.elitism >= config.population:
         raise InputError(source, f"elitism {config.elitism} must be below population {config.population}",
                          "elitism")
+    if config.islands > 1 and config.population < config.islands * (config.elitism + 2):
+        raise InputError(source, f"{config.islands} islands of a population of {config.population} leave fewer "
+                         f"than elitism + 2 ({config.elitism + 2}) genomes to an island", "islands")
+    if config.islands > 1 and config.restart_after is not None:
+        raise InputError(source, "islands and restart_after are two ways out of a stall: choose one", "restart_after")
     if config.initial_states > config.max_states:
         raise InputError(source, f"initial_states {config.initial_states} exceeds max_states "
                          f"{config.max_states}", "initial_states")

@@ -16,7 +16,8 @@ import numpy as np
 
 from fsa_evolve.checkpoint import Best, RunState, Score
 from fsa_evolve.config import EvolutionConfig
-from fsa_evolve.evaluation import GenerationEvaluator, PerThread, TrialBatch, spans, summarise
+from fsa_evolve.evaluation import GenerationEvaluator, PerThread, TrialBatch, spans, summarise, wilson_interval
+from fsa_evolve import stopping
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import Genome, from_data, genome_to_fsa, random_genome, to_data
@@ -39,6 +40,7 @@ class RunResult:
     evaluations: int
     stop_reason: str
     history: list[dict[str, Any]]
+    holdout: dict[str, Any] | None = None  # the champion on the run's fixed held-out scenarios (holdout_every)
 
 
 class Reporter(Protocol):
@@ -181,19 +183,50 @@ class Engine:
         g = state.generation + 1
         if state.generation < 0:
             return [Job(0, i) for i in range(config.population)]
-        population = state.population
+        if config.restart_after is not None and state.stall and state.stall % config.restart_after == 0:
+            return self._restart(state, g)
         fitness = self.fitness(state.scores)
+        if config.islands == 1:
+            return self._island(state, rng, g, fitness, 0, config.population, None)
+        bounds = spans(config.population, config.islands)
+        best = [first + int(np.argmin(fitness[first:first + count])) for first, count in bounds]
+        migrate = g % config.migration_every == 0
+        jobs: list[Job] = []
+        for k, (first, count) in enumerate(bounds):
+            migrant = state.population[best[k - 1]] if migrate else None  # from the previous island, a ring
+            jobs += self._island(state, rng, g, fitness, first, count, migrant)
+        return jobs
+
+    def _island(self, state: RunState, rng: np.random.Generator, g: int, fitness: np.ndarray, first: int,
+                count: int, migrant: GenomeData | None) -> list[Job]:
+        """The children of the population's slots first .. first + count - 1, bred from its
+        parents there: the elites, a migrant (carried over, as an elite is), then offspring
+        of tournaments among those slots."""
+        config, population = self.config, state.population[first:first + count]
+        fitness = fitness[first:first + count]
         order = np.argsort(fitness, kind="stable")
-        jobs = [Job(g, i, (population[int(order[i])],), elite=True) for i in range(config.elitism)]
+        jobs = [Job(g, first + i, (population[int(order[i])],), elite=True) for i in range(config.elitism)]
+        if migrant is not None:
+            jobs.append(Job(g, first + len(jobs), (migrant,), elite=True))
         select = SELECTIONS[config.selection]
-        while len(jobs) < config.population:
+        while len(jobs) < count:
             i = select(fitness, rng=rng, size=config.tournament_size)
             if rng.random() < config.p_crossover:
                 j = select(fitness, rng=rng, size=config.tournament_size)
                 parents: tuple[GenomeData, ...] = (population[i], population[j])
             else:
                 parents = (population[i],)
-            jobs.append(Job(g, len(jobs), parents))
+            jobs.append(Job(g, first + len(jobs), parents))
+        return jobs
+
+    def _restart(self, state: RunState, g: int) -> list[Job]:
+        """A stalled population starts again from the best so far: it, then half the slots its
+        mutants, the other half new random genomes."""
+        assert state.best is not None
+        population = self.config.population
+        jobs = [Job(g, 0, (state.best.genome,), elite=True)]
+        jobs += [Job(g, i, (state.best.genome,)) for i in range(1, population // 2)]
+        jobs += [Job(g, i) for i in range(population // 2, population)]
         return jobs
 
     def _generation(self, state: RunState) -> RunState:
@@ -234,41 +267,93 @@ class Engine:
         stop = None
         if config.target_fitness is not None and fitness[b] <= config.target_fitness:
             # A few noisy trials can flatter a genome: it must hold the target on fresh scenarios.
-            summary = self.confirm(genome_to_fsa(from_data(population[b])), CONFIRM_TRIALS,
-                                   (Stream.CONFIRM, g))
-            confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
+            fsa = genome_to_fsa(from_data(population[b]))
+            if config.target_success is None:
+                summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.CONFIRM, g))
+                confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
+                passed = confirmed <= config.target_fitness
+            else:
+                test = self.staged_test(fsa, float(sizes[b]), g)
+                stats["stop_test"] = {**test, "index": b}
+                confirmed, passed = test["fitness"], test["passed"]
             stats["confirmed"] = float(confirmed)
-            if confirmed <= config.target_fitness:
+            if passed:
                 stop = "target"
         if stop is None and config.stall_generations is not None and stall >= config.stall_generations:
             stop = "stall"
         if stop is None and g + 1 >= config.generations:
             stop = "generations"
+        if config.holdout_every is not None and (g % config.holdout_every == 0 or stop is not None):
+            passed = stop == "target" and "stop_test" in stats  # then the FSA that passed is the champion
+            stats["holdout"] = self.holdout(population[b] if passed else best.genome, g if passed else best.generation)
         new = RunState(g, population, scores, rng.bit_generator.state, best, stall, state.history + [stats],
                        stop is not None, stop)
         for reporter in self.reporters:
             reporter.on_generation(stats, new)
         return new
 
-    def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...]) -> dict[str, Any]:
+    def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...], first: int = 0) -> dict[str, Any]:
+        return summarise(self._trials(fsa, trials, key, first))
+
+    def _trials(self, fsa: SkillFsa, trials: int, key: tuple[int, ...], first: int = 0) -> list:
         batch = TrialBatch(self.ref, fsa, self.seed, self.config.budget, key)
-        parts = self.executor.map(batch, spans(trials, self.executor.workers))
-        return summarise(collect(parts))
+        return collect(self.executor.map(batch, [(first + a, n) for a, n in spans(trials, self.executor.workers)]))
+
+    def staged_test(self, fsa: SkillFsa, size: float, g: int) -> dict[str, Any]:
+        """The staged stop rule (``fsa_evolve.stopping``) on ``fsa``: fresh scenarios of
+        ``(CONFIRM, g)``, the first stage being the plain rule's; a stage passes when the test
+        does and the mean fitness (with the size penalty) holds the target."""
+        config = self.config
+        assert config.target_success is not None and config.target_fitness is not None
+        floor = max(config.target_success - stopping.MARGIN, 0.0)
+        level = stopping.ALPHA / len(stopping.STAGES)
+        trials: list = []
+        for stage in stopping.STAGES:
+            trials += self._trials(fsa, stage - len(trials), (Stream.CONFIRM, g), first=len(trials))
+            summary = summarise(trials)
+            k, n = summary["successes"], summary["trials"]
+            fitness = summary["mean_fitness"] + config.size_penalty * size
+            v = stopping.verdict(k, n, floor, level)
+            passed = v == "pass" and fitness <= config.target_fitness
+            if passed or v == "fail" or fitness > config.target_fitness:
+                break
+        return {"trials": n, "successes": k, "success_rate": k / n, "success_rate_ci95": list(wilson_interval(k, n)),
+                "fitness": float(fitness), "floor": floor, "p_value": stopping.p_value(k, n, floor), "level": level,
+                "passed": passed}
+
+    def holdout(self, genome: GenomeData, of_generation: int) -> dict[str, Any]:
+        """A champion (the best so far, found in ``of_generation``) on the run's fixed held-out
+        scenarios ``(HOLDOUT, 0 .. holdout_trials - 1)``: what it really does, beside the noisy
+        score that made it the best. The last answer is re-used while the champion stays."""
+        memo = getattr(self, "_holdout_memo", None)
+        if memo is not None and memo[0] == genome:
+            return {**memo[1], "of_generation": of_generation}
+        summary = self.confirm(genome_to_fsa(from_data(genome)), self.config.holdout_trials, (Stream.HOLDOUT,))
+        result = {"trials": summary["trials"], "successes": summary["successes"],
+                  "success_rate": summary["success_rate"], "success_rate_ci95": summary["success_rate_ci95"],
+                  "mean_fitness": summary["mean_fitness"], "of_generation": of_generation}
+        self._holdout_memo = (genome, result)
+        return result
 
     def _finish(self, state: RunState) -> RunResult:
         """Re-test the best-so-far and the last generation's leaders on fresh scenarios.
 
         Evolution's fitness is a mean over a few noisy trials, so its best-so-far is biased
-        towards lucky genomes; the champion is the finalist with the best confirmed fitness.
+        towards lucky genomes; the champion is the finalist with the best confirmed fitness, or,
+        when the staged stop rule ended the run, the FSA it passed.
         """
         assert state.best is not None
         order = np.argsort(self.fitness(state.scores), kind="stable")
-        finalists = [state.best.genome]
-        for i in order:
-            if len(finalists) == FINALISTS:
-                break
-            if state.population[int(i)] not in finalists:
-                finalists.append(state.population[int(i)])
+        test = state.history[-1].get("stop_test") if state.history else None
+        if state.stop_reason == "target" and test is not None:  # the staged rule passed this FSA: it is the champion
+            finalists = [state.population[test["index"]]]
+        else:
+            finalists = [state.best.genome]
+            for i in order:
+                if len(finalists) == FINALISTS:
+                    break
+                if state.population[int(i)] not in finalists:
+                    finalists.append(state.population[int(i)])
         scored = []
         for data in finalists:
             genome = from_data(data)
@@ -276,7 +361,11 @@ class Engine:
             summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.FINAL,))
             scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
                            fsa, summary))
-        _, _, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
+        _, index, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
+        holdout = None
+        if self.config.holdout_every is not None:
+            holdout = self.holdout(finalists[index], -1)
+            del holdout["of_generation"]
         return RunResult(
             best=champion,
             best_fitness=state.best.fitness,
@@ -285,4 +374,5 @@ class Engine:
             evaluations=len(state.history) * self.config.population,
             stop_reason=state.stop_reason or "generations",
             history=state.history,
+            holdout=holdout,
         )

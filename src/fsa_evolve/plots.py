@@ -11,19 +11,51 @@ from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 
 
 def plot_fitness(history: Sequence[dict[str, Any]], out: str | Path, *, title: str = "") -> Path:
-    """Best, mean and best-so-far fitness per generation (minimised), with the size of the best."""
+    """Fitness per generation (minimised: the mean, the generation's best and the best so far,
+    each a mean over that generation's few noisy trials); what the best so far really does,
+    re-tested on the run's fixed held-out scenarios, with its 95 % interval (when the run
+    recorded it); and the size of the generation's best."""
     plt = _pyplot()
     gens = [row["generation"] for row in history]
-    fig, (ax, ax_size) = plt.subplots(2, 1, figsize=(7, 5), sharex=True,
-                                      gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(gens, [row["mean"] for row in history], label="mean", color="#90a4ae")
-    ax.plot(gens, [row["best"] for row in history], label="generation best", color="#1565c0")
-    ax.plot(gens, [row["best_so_far"] for row in history], label="best so far", color="#2e7d32",
-            linestyle="--")
+    held = [row for row in history if "holdout" in row]
+    rows = 3 if held else 2
+    fig, axes = plt.subplots(rows, 1, figsize=(7, 7 if held else 5), sharex=True,
+                             gridspec_kw={"height_ratios": [3, 2, 1] if held else [3, 1]})
+    ax, ax_size = axes[0], axes[-1]
+    trials = history[0].get("episodes", 0) // max(history[0].get("evaluations", 1), 1) if history else 0
+    noisy = f"its {trials} trials" if trials else "its trials"
+    ax.plot(gens, [row["mean"] for row in history], label="population mean", color="#90a4ae")
+    ax.plot(gens, [row["best"] for row in history], label=f"generation best ({noisy})", color="#1565c0")
+    ax.plot(gens, [row["best_so_far"] for row in history], label="best so far (its best score: luck included)",
+            color="#2e7d32", linestyle="--")
     ax.set_ylabel("fitness (lower is better)")
     ax.set_title(title)
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
+    if held:
+        ax_held = axes[1]
+        g = [row["generation"] for row in held]
+        rate = [100 * row["holdout"]["success_rate"] for row in held]
+        low = [100 * row["holdout"]["success_rate_ci95"][0] for row in held]
+        high = [100 * row["holdout"]["success_rate_ci95"][1] for row in held]
+        n = held[-1]["holdout"]["trials"]
+        ax_held.fill_between(g, low, high, color="#a5d6a7", alpha=0.6, step="post", label="95 % interval")
+        ax_held.step(g, rate, where="post", color="#2e7d32", marker="o", markersize=3,
+                     label=f"best so far, re-tested on {n} fixed held-out scenarios")
+        labelled = set()
+        for row in history:
+            if "stop_test" in row:
+                t = row["stop_test"]
+                label = (f"stop test passed ({t['trials']} fresh scenarios)" if t["passed"]
+                         else "stop test failed (rate on its fresh scenarios)")
+                ax_held.plot([row["generation"]], [100 * t["success_rate"]], marker="^" if t["passed"] else "v",
+                             color="#1565c0" if t["passed"] else "#c62828", markersize=6, linestyle="none",
+                             label=None if t["passed"] in labelled else label)
+                labelled.add(t["passed"])
+        ax_held.set_ylim(-2, 102)
+        ax_held.set_ylabel("success (%)")
+        ax_held.grid(alpha=0.3)
+        ax_held.legend(fontsize=8, loc="lower right")
     ax_size.plot(gens, [row["best_size"] for row in history], color="#6a1b9a")
     ax_size.set_ylabel("states")
     ax_size.set_xlabel("generation")

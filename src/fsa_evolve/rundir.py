@@ -68,5 +68,10 @@ def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed:
         "stop_reason": result.stop_reason, "best_fitness": result.best_fitness,
         "states": len(result.best), "confirmation": result.confirmation, "seconds": seconds, "resumed": resumed,
     }
+    last = result.history[-1] if result.history else {}
+    if "stop_test" in last:  # the staged stop rule's last test: how sure the run is of its FSA
+        summary["stop_test"] = {k: v for k, v in last["stop_test"].items() if k != "index"}
+    if result.holdout is not None:  # the champion on the run's fixed held-out scenarios
+        summary["holdout"] = result.holdout
     write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     return summary, pictures

@@ -30,6 +30,7 @@ class Stream(IntEnum):
     SWARM_OFFLINE_EVALUATE = 10  # 'fsa-evolve swarm-offline' evaluations: (10, generation, index)
     SWARM_OFFLINE_BREED = 11  # 'fsa-evolve swarm-offline' selection and variation: (11,)
     SKILL_SERVER = 12  # a skill server's world: (12, 0 scenario | 1 skills | 2 Drake IK restarts)
+    HOLDOUT = 13  # the fixed held-out scenarios on which a run re-tests its best so far: (13, trial)
 
 
 class MapStream(IntEnum):

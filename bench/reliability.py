@@ -1,0 +1,108 @@
+"""How often evolution works: one task, seeds no one tuned to (11 to 30 by default), under
+today's GA and under variants of it, each FSA re-tested on fresh scenarios.
+
+    python bench/reliability.py reach [--seeds 20] [--first 11] [--variants today staged restarts islands]
+                                      [--target 0.95] [--parallel 2] [--trials 395]
+
+Variant ``today`` is the task's own settings; the others add (``--target`` is the success rate
+the run must reach):
+
+- ``staged``: the staged stop rule (``target_success``), nothing else;
+- ``restarts``: the staged rule, and a population stalled 30 generations restarts from its best;
+- ``islands``: the staged rule, and 4 islands that pass their best on every 10 generations.
+
+Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
+(``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
+report`` per variant re-tests every best FSA on ``--trials`` fresh scenarios and draws the
+seeds. Writes bench/results/reliability-T.json: per variant and seed the generations,
+evaluations, stop reason, wall time, the stop test, and successes on the fresh scenarios
+with their Wilson interval; per variant the share of seeds at the target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from record import RESULTS, write_result
+
+from fsa_evolve.atomic import write_atomic
+from fsa_evolve.evaluation import wilson_interval
+
+VARIANTS = {
+    "today": {},
+    "staged": {"target_success": None},
+    "restarts": {"target_success": None, "restart_after": 30},
+    "islands": {"target_success": None, "islands": 4, "migration_every": 10},
+}
+
+
+def settings(variant: str, target: float) -> dict:
+    return {k: (target if k == "target_success" else v) for k, v in VARIANTS[variant].items()}
+
+
+def evolve(task: str, seed: int, out: Path, config: Path) -> Path:
+    run = out / f"s{seed}"
+    if (run / "summary.json").is_file():
+        return run
+    args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", task, "--seed", str(seed), "--out", str(run),
+            "--config", str(config)]
+    if (run / "checkpoint.json").is_file():
+        args.append("--resume")
+    with open(out / f"s{seed}.log", "w") as log:
+        subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, check=True)
+    return run
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("task")
+    parser.add_argument("--seeds", type=int, default=20)
+    parser.add_argument("--first", type=int, default=11, help="the first seed; default 11 (1 to 10 were tuned on)")
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    parser.add_argument("--target", type=float, default=0.95, help="success rate a run must reach; default 0.95")
+    parser.add_argument("--parallel", type=int, default=2)
+    parser.add_argument("--workers", type=int, default=2, help="processes of the report's re-tests")
+    parser.add_argument("--trials", type=int, default=395, help="fresh scenarios per best FSA; default 395")
+    parser.add_argument("--out", default=str(RESULTS / "reliability"))
+    args = parser.parse_args()
+    seeds = list(range(args.first, args.first + args.seeds))
+    result: dict = {"task": args.task, "seeds": seeds, "target": args.target, "trials": args.trials,
+                    "parallel": args.parallel, "variants": {}}
+    for variant in args.variants:
+        out = Path(args.out) / f"{args.task}-{variant}"
+        out.mkdir(parents=True, exist_ok=True)
+        config = out / "config.yaml"
+        write_atomic(config, json.dumps(settings(variant, args.target)) + "\n")  # JSON is YAML
+        with ThreadPoolExecutor(args.parallel) as pool:
+            runs = list(pool.map(lambda s: evolve(args.task, s, out, config), seeds))
+        report = out / "report"
+        subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
+                        "--workers", str(args.workers), "--trials", str(args.trials)], check=True,
+                       stdout=subprocess.DEVNULL)
+        tested = {r["seed"]: r for r in json.loads((report / "report.json").read_text())["tasks"][args.task]["runs"]}
+        rows = []
+        for seed, run in zip(seeds, runs):
+            summary = json.loads((run / "summary.json").read_text())
+            k, n = tested[seed]["symbolic"]["successes"], tested[seed]["symbolic"]["trials"]
+            rows.append({"seed": seed, "generations": summary["generations"], "evaluations": summary["evaluations"],
+                         "stop_reason": summary["stop_reason"], "seconds": summary["seconds"],
+                         "states": summary["states"], "stop_test": summary.get("stop_test"),
+                         "successes": k, "trials": n, "success_rate": k / n,
+                         "success_rate_ci95": list(wilson_interval(k, n))})
+        reached = sum(r["success_rate"] >= args.target for r in rows)
+        result["variants"][variant] = {"settings": settings(variant, args.target), "rows": rows,
+                                       "reached": reached, "share_reached": reached / len(rows)}
+        print(f"{variant}: {reached}/{len(rows)} seeds at {args.target:.0%} or more on {args.trials} fresh scenarios; "
+              f"median {sorted(r['success_rate'] for r in rows)[len(rows) // 2]:.1%}, "
+              f"{sum(r['seconds'] for r in rows) / len(rows):.0f} s per run")
+    print(f"wrote {write_result(RESULTS / f'reliability-{args.task}.json', result)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
