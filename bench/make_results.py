@@ -109,6 +109,58 @@ def seeds_section(task: str) -> list[str]:
     return lines + ["", source(name, data), ""]
 
 
+RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule",
+               "restarts": "the staged rule and restarts after 30 stalled generations",
+               "islands": "the staged rule and 4 islands, migration every 10 generations"}
+RELIABILITY_TASKS = ("reach", "stack_approach", "stack")
+
+
+def reliability_section() -> list[str]:
+    """One task per result file reliability-T.json, every variant on the same seeds."""
+    present = [t for t in RELIABILITY_TASKS if (RESULTS / f"reliability-{t}.json").is_file()]
+    if not present:
+        return []
+    lines = ["## Evolution on seeds no one tuned to", "",
+             "A user runs one seed. Each task evolved with seeds 11 to 30 (1 to 10 chose the settings), under "
+             "its own settings and under variants meant to make every run work, each best FSA then re-tested "
+             "on fresh scenarios (`fsa-evolve report`, the same scenarios for every variant). The staged "
+             "stop rule and the mechanisms are described in [design.md](design.md#genome-operators-and-engine); "
+             "`python bench/reliability.py T` makes each table.", ""]
+    for task in present:
+        name = f"reliability-{task}.json"
+        data = load(name)
+        target, variants = data["target"], data["variants"]
+        lines += [f"### `{task}`", "", f"The target: {pct(target, 0)} success on {data['trials']} fresh scenarios.", ""]
+        body = []
+        for key, v in variants.items():
+            rows = v["rows"]
+            rates = sorted(r["success_rate"] for r in rows)
+            stopped = sum(r["stop_reason"] == "target" for r in rows)
+            body.append([f"{key}: {RELIABILITY.get(key, key)}", f"{v['reached']} of {len(rows)}",
+                         pct(statistics.median(rates)), pct(rates[0]),
+                         f"{statistics.median(r['generations'] for r in rows):g}",
+                         f"{sum(r['evaluations'] for r in rows) / len(rows):,.0f}",
+                         f"{sum(r['seconds'] for r in rows) / len(rows):.0f}", f"{stopped} of {len(rows)}"])
+        lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
+                        "generations (median)", "evaluations (mean)", "wall s per run (mean)", "stopped on target"],
+                       body, [":--"] + ["---:"] * 7)
+        lines += ["", "Seed by seed (success on the fresh scenarios, with its Wilson interval; * the run stopped "
+                  "on the target):", ""]
+        keys = list(variants)
+        body = []
+        for k, seed in enumerate(data["seeds"]):
+            cells = []
+            for key in keys:
+                r = variants[key]["rows"][k]
+                low, high = r["success_rate_ci95"]
+                cells.append(f"{pct(r['success_rate'])}{'*' if r['stop_reason'] == 'target' else ''} "
+                             f"({pct(low, 0)} to {pct(high, 0)})")
+            body.append([str(seed), *cells])
+        lines += table(["seed", *keys], body, ["---:"] + [":--"] * len(keys))
+        lines += ["", source(name, data), ""]
+    return lines
+
+
 def reuse_section() -> list[str]:
     lines = ["## Reuse", "",
              "The same scenarios with and without the evolved reach FSA among the skills:", ""]
@@ -279,7 +331,7 @@ def results_md() -> str:
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
+    lines += reliability_section() + reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
     return "\n".join(lines).rstrip() + "\n"
 
 

@@ -29,6 +29,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 from record import RESULTS, write_result
+from seeds import evolve
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.evaluation import wilson_interval
@@ -43,19 +44,6 @@ VARIANTS = {
 
 def settings(variant: str, target: float) -> dict:
     return {k: (target if k == "target_success" else v) for k, v in VARIANTS[variant].items()}
-
-
-def evolve(task: str, seed: int, out: Path, config: Path) -> Path:
-    run = out / f"s{seed}"
-    if (run / "summary.json").is_file():
-        return run
-    args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", task, "--seed", str(seed), "--out", str(run),
-            "--config", str(config)]
-    if (run / "checkpoint.json").is_file():
-        args.append("--resume")
-    with open(out / f"s{seed}.log", "w") as log:
-        subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, check=True)
-    return run
 
 
 def main() -> int:
@@ -79,7 +67,7 @@ def main() -> int:
         config = out / "config.yaml"
         write_atomic(config, json.dumps(settings(variant, args.target)) + "\n")  # JSON is YAML
         with ThreadPoolExecutor(args.parallel) as pool:
-            runs = list(pool.map(lambda s: evolve(args.task, s, out, config), seeds))
+            runs = list(pool.map(lambda s: evolve(args.task, s, out / f"s{s}", str(config)), seeds))
         report = out / "report"
         subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
                         "--workers", str(args.workers), "--trials", str(args.trials)], check=True,

@@ -22,8 +22,8 @@ from pathlib import Path
 from record import RESULTS, ROOT, write_result
 
 
-def evolve(task: str, seed: int, out: Path, config: str | None = None) -> Path:
-    run = out / f"{task}-s{seed}"
+def evolve(task: str, seed: int, run: Path, config: str | None = None) -> Path:
+    """``run``, evolved (its log beside it, RUN.log); kept if finished, resumed if interrupted."""
     if (run / "summary.json").is_file():
         return run
     args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", task, "--seed", str(seed), "--out", str(run)]
@@ -31,7 +31,7 @@ def evolve(task: str, seed: int, out: Path, config: str | None = None) -> Path:
         args += ["--config", config]
     if (run / "checkpoint.json").is_file():
         args.append("--resume")
-    with open(out / f"{task}-s{seed}.log", "w") as log:
+    with open(run.parent / f"{run.name}.log", "w") as log:
         subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, check=True)
     return run
 
@@ -51,7 +51,8 @@ def main() -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     with ThreadPoolExecutor(args.parallel) as pool:
-        runs = list(pool.map(lambda s: evolve(args.task, s, out, args.config), range(1, args.seeds + 1)))
+        runs = list(pool.map(lambda s: evolve(args.task, s, out / f"{args.task}-s{s}", args.config),
+                             range(1, args.seeds + 1)))
     report = out / f"{args.task}-report"
     subprocess.run([sys.executable, "-m", "fsa_evolve", "report", *map(str, runs), "--out", str(report),
                     "--drake", str(args.drake), "--workers", str(args.workers), "--trials", str(args.trials)],

@@ -17,11 +17,13 @@ from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import read_yaml
 
 
-def _setting(default: Any, kind: str, *, minimum: int | None = None, choices: str = "") -> Any:
+def _setting(default: Any, kind: str, *, minimum: int | None = None, choices: str = "", optional: bool = False
+             ) -> Any:
     """A field with its check beside it: ``kind`` is int, prob (a probability), nonneg (a
     number >= 0), number or choice (a name in the registry ``choices`` of fsa_evolve.operators);
-    an int may be None when its default is."""
-    return field(default=default, metadata={"kind": kind, "minimum": minimum, "choices": choices})
+    a value may be None (off) when its default is, or when ``optional``."""
+    return field(default=default, metadata={"kind": kind, "minimum": minimum, "choices": choices,
+                                            "optional": optional or default is None})
 
 
 @dataclass(frozen=True)
@@ -52,7 +54,7 @@ class EvolutionConfig:
     # target fitness is re-tested on 100, then 300, then 1,000 fresh scenarios and passes only
     # when an exact binomial test puts it above target_success - 0.02 (5 % error over the stages).
     target_success: float | None = _setting(None, "prob")
-    holdout_every: int | None = _setting(10, "int", minimum=1)  # re-test the best so far on the fixed
+    holdout_every: int | None = _setting(10, "int", minimum=1, optional=True)  # re-test the best so far on the fixed
     holdout_trials: int = _setting(100, "int", minimum=1)  # held-out scenarios every so many generations
     islands: int = _setting(1, "int", minimum=1)  # populations that evolve apart, the best of each
     migration_every: int = _setting(10, "int", minimum=1)  # moving to the next island this often
@@ -69,7 +71,7 @@ FIELDS = {f.name: f for f in fields(EvolutionConfig)}
 def _check(source: str, key: str, value: Any) -> Any:
     meta = FIELDS[key].metadata
     kind = meta["kind"]
-    if value is None and FIELDS[key].default is None:
+    if value is None and meta["optional"]:
         return None
     if kind == "int":
         if isinstance(value, bool) or not isinstance(value, int):

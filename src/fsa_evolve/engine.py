@@ -273,7 +273,8 @@ class Engine:
                 confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
                 passed = confirmed <= config.target_fitness
             else:
-                test = self.staged_test(fsa, float(sizes[b]), g)
+                attempt = 1 + sum("stop_test" in row for row in state.history)
+                test = self.staged_test(fsa, float(sizes[b]), g, attempt)
                 stats["stop_test"] = {**test, "index": b}
                 confirmed, passed = test["fitness"], test["passed"]
             stats["confirmed"] = float(confirmed)
@@ -299,14 +300,15 @@ class Engine:
         batch = TrialBatch(self.ref, fsa, self.seed, self.config.budget, key)
         return collect(self.executor.map(batch, [(first + a, n) for a, n in spans(trials, self.executor.workers)]))
 
-    def staged_test(self, fsa: SkillFsa, size: float, g: int) -> dict[str, Any]:
-        """The staged stop rule (``fsa_evolve.stopping``) on ``fsa``: fresh scenarios of
-        ``(CONFIRM, g)``, the first stage being the plain rule's; a stage passes when the test
-        does and the mean fitness (with the size penalty) holds the target."""
+    def staged_test(self, fsa: SkillFsa, size: float, g: int, attempt: int = 1) -> dict[str, Any]:
+        """The run's ``attempt``-th test of the staged stop rule (``fsa_evolve.stopping``) on
+        ``fsa``: fresh scenarios of ``(CONFIRM, g)``, the first stage being the plain rule's; a
+        stage passes when the test does and the mean fitness (with the size penalty) holds the
+        target."""
         config = self.config
         assert config.target_success is not None and config.target_fitness is not None
         floor = max(config.target_success - stopping.MARGIN, 0.0)
-        level = stopping.ALPHA / len(stopping.STAGES)
+        level = stopping.level(attempt)
         trials: list = []
         for stage in stopping.STAGES:
             trials += self._trials(fsa, stage - len(trials), (Stream.CONFIRM, g), first=len(trials))
@@ -319,7 +321,7 @@ class Engine:
                 break
         return {"trials": n, "successes": k, "success_rate": k / n, "success_rate_ci95": list(wilson_interval(k, n)),
                 "fitness": float(fitness), "floor": floor, "p_value": stopping.p_value(k, n, floor), "level": level,
-                "passed": passed}
+                "attempt": attempt, "passed": passed}
 
     def holdout(self, genome: GenomeData, of_generation: int) -> dict[str, Any]:
         """A champion (the best so far, found in ``of_generation``) on the run's fixed held-out

@@ -1,23 +1,32 @@
 """The staged stop rule's statistics: when a run may say its FSA reached the target.
 
 A generation's best that reaches the target fitness is re-tested on fresh scenarios in stages
-(``STAGES``: 100, then 300, then 1,000 in all). At each stage an exact one-sided binomial
+(``STAGES``: 100, then 300, 1,000 and 3,000 in all). At each stage an exact one-sided binomial
 test asks whether its success rate is above ``floor`` = target success - ``MARGIN``; it passes
-when the test's p-value is at most ``ALPHA`` / stages (and its mean fitness holds the target),
-and gives up once its observed rate is below the floor. By the union bound, an FSA whose
-true rate is at the floor or below passes with a chance under ``ALPHA``;
-``pass_probability`` gives that chance exactly, for any true rate.
+when the test's p-value is at most the stage's level (and its mean fitness holds the target),
+and gives up once its observed rate is below the floor. A run tests one candidate after
+another, so the chance ``ALPHA`` is shared out over its tests as well as their stages: its
+j-th test has ``ALPHA`` 6 / (pi^2 j^2) (these sum to ``ALPHA``), split evenly over the
+stages. By the union bound, an FSA whose true rate is at the floor or below passes any of
+a run's tests with a chance under ``ALPHA``; ``pass_probability`` gives the chance that one
+test passes, exactly, for any true rate.
 """
 
 from __future__ import annotations
 
+import math
 from typing import Sequence
 
 import numpy as np
 
-STAGES = (100, 300, 1000)
+STAGES = (100, 300, 1000, 3000)
 MARGIN = 0.02
 ALPHA = 0.05
+
+
+def level(attempt: int, stages: Sequence[int] = STAGES, alpha: float = ALPHA) -> float:
+    """The level of each stage of a run's ``attempt``-th test (1, 2, ...)."""
+    return alpha * 6 / (math.pi ** 2 * attempt ** 2) / len(stages)
 
 
 def p_value(successes: int, trials: int, floor: float) -> float:
@@ -34,23 +43,20 @@ def verdict(successes: int, trials: int, floor: float, level: float) -> str:
     return "fail" if successes < floor * trials else "more"
 
 
-def pass_probability(rate: float, floor: float, stages: Sequence[int] = STAGES, alpha: float = ALPHA) -> float:
-    """The exact chance that an FSA of true success ``rate`` passes the stages (success counts
-    alone: the mean-fitness condition can only lower it)."""
+def pass_probability(rate: float, floor: float, attempt: int = 1, stages: Sequence[int] = STAGES,
+                     alpha: float = ALPHA) -> float:
+    """The exact chance that an FSA of true success ``rate`` passes a run's ``attempt``-th test
+    (success counts alone: the mean-fitness condition can only lower it)."""
     from scipy.stats import binom
 
-    level = alpha / len(stages)
-    alive = np.zeros(1)
-    alive[0] = 1.0  # alive[k]: P(still testing with k successes so far)
+    at = level(attempt, stages, alpha)
+    alive = np.ones(1)  # alive[k]: P(still testing with k successes so far)
     done, passed = 0, 0.0
     for n in stages:
-        step = binom.pmf(np.arange(n - done + 1), n - done, rate)
-        after = np.convolve(alive, step)  # successes after this stage
-        for k in range(len(after)):
-            v = verdict(k, n, floor, level)
-            if v == "pass":
-                passed += after[k]
-            if v != "more":
-                after[k] = 0.0
+        after = np.convolve(alive, binom.pmf(np.arange(n - done + 1), n - done, rate))  # successes after this stage
+        k = np.arange(len(after))
+        ok = binom.sf(k - 1, n, floor) <= at  # the verdicts of ``verdict``, for every k at once
+        passed += float(after[ok].sum())
+        after[ok | (k < floor * n)] = 0.0
         alive, done = after, n
-    return float(passed)
+    return passed
