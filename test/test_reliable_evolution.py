@@ -192,3 +192,24 @@ def test_a_bad_staged_setting_on_the_command_line_is_one_line(tmp_path):
     config.write_text("islands: 0\n")
     assert_one_line_error(cli("evolve", "--task", "grasp", "--config", str(config), "--out", str(tmp_path / "r")),
                           str(config), "islands", "below the minimum 1")
+
+
+def test_a_finalist_drops_out_only_when_it_succeeds_significantly_less_often_on_the_same_scenarios():
+    leader = [True] * 90 + [False] * 10
+    assert not stopping.worse(leader, leader)
+    assert not stopping.worse(leader, [True] * 88 + [False] * 12)  # two more failures: chance
+    assert stopping.worse(leader, [True] * 70 + [False] * 30)
+    assert not stopping.worse([True] * 70 + [False] * 30, leader)  # one-sided
+
+
+def test_a_staged_run_that_misses_its_target_races_its_finalists():
+    run = _run({"generations": 6, "target_success": 0.99, "target_fitness": 0.0}, seed=4)
+    assert run.stop_reason == "generations" and run.race is not None and len(run.race) == 5
+    champion = [r for r in run.race if r["champion"]]
+    assert len(champion) == 1 and champion[0]["dropped_after"] is None
+    assert run.confirmation["trials"] == champion[0]["trials"] == max(r["trials"] for r in run.race)
+    for r in run.race:  # a finalist that dropped out ran no more scenarios than the set it dropped after
+        assert r["trials"] == (r["dropped_after"] or r["trials"]) and r["trials"] in stopping.RACE_STAGES
+    plain = _run({"generations": 6, "target_fitness": 0.0}, seed=4)
+    assert plain.race is None and plain.history == [{k: v for k, v in row.items() if k != "stop_test"}
+                                                    for row in run.history]

@@ -41,6 +41,7 @@ class RunResult:
     stop_reason: str
     history: list[dict[str, Any]]
     holdout: dict[str, Any] | None = None  # the champion on the run's fixed held-out scenarios (holdout_every)
+    race: list[dict[str, Any]] | None = None  # the finalists' race (target_success set, the target not passed)
 
 
 class Reporter(Protocol):
@@ -341,8 +342,9 @@ class Engine:
         """Re-test the best-so-far and the last generation's leaders on fresh scenarios.
 
         Evolution's fitness is a mean over a few noisy trials, so its best-so-far is biased
-        towards lucky genomes; the champion is the finalist with the best confirmed fitness, or,
-        when the staged stop rule ended the run, the FSA it passed.
+        towards lucky genomes; the champion is the finalist with the best confirmed fitness (with
+        ``target_success`` set, the winner of a race of the finalists), or, when the staged
+        stop rule ended the run, the FSA it passed.
         """
         assert state.best is not None
         order = np.argsort(self.fitness(state.scores), kind="stable")
@@ -356,14 +358,18 @@ class Engine:
                     break
                 if state.population[int(i)] not in finalists:
                     finalists.append(state.population[int(i)])
-        scored = []
-        for data in finalists:
-            genome = from_data(data)
-            fsa = genome_to_fsa(genome)
-            summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.FINAL,))
-            scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
-                           fsa, summary))
-        _, index, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
+        race = None
+        if self.config.target_success is not None and len(finalists) > 1:
+            index, champion, summary, race = self._race(finalists)
+        else:
+            scored = []
+            for data in finalists:
+                genome = from_data(data)
+                fsa = genome_to_fsa(genome)
+                summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.FINAL,))
+                scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
+                               fsa, summary))
+            _, index, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
         holdout = None
         if self.config.holdout_every is not None:
             holdout = self.holdout(finalists[index], -1)
@@ -377,4 +383,42 @@ class Engine:
             stop_reason=state.stop_reason or "generations",
             history=state.history,
             holdout=holdout,
+            race=race,
         )
+
+    def _race(self, finalists: list[GenomeData]) -> tuple[int, SkillFsa, dict[str, Any], list[dict[str, Any]]]:
+        """Finalists raced on growing sets of common fresh scenarios ``(FINAL, trial)``
+        (``stopping.RACE_STAGES``): after each set, the one with the best mean fitness (size
+        penalty included) leads and those that succeed significantly less often than it
+        (``stopping.worse``) drop out. The champion leads the survivors of the last set."""
+        penalty = self.config.size_penalty
+        entries = []
+        for data in finalists:
+            genome = from_data(data)
+            entries.append({"fsa": genome_to_fsa(genome), "states": len(genome), "trials": [], "dropped_after": None})
+        alive = list(range(len(entries)))
+
+        def score(i: int) -> tuple[float, int]:
+            e = entries[i]
+            return sum(t.fitness for t in e["trials"]) / len(e["trials"]) + penalty * e["states"], i
+
+        for stage in stopping.RACE_STAGES:
+            for i in alive:
+                done = entries[i]["trials"]
+                done += self._trials(entries[i]["fsa"], stage - len(done), (Stream.FINAL,), first=len(done))
+            leader = min(alive, key=score)
+            lead = [t.success for t in entries[leader]["trials"]]
+            for i in alive:
+                if i != leader and stopping.worse(lead, [t.success for t in entries[i]["trials"]]):
+                    entries[i]["dropped_after"] = stage
+            alive = [i for i in alive if entries[i]["dropped_after"] is None]
+            if len(alive) == 1:
+                break
+        index = min(alive, key=score)
+        record = []
+        for i, e in enumerate(entries):
+            summary = summarise(e["trials"])
+            record.append({"trials": summary["trials"], "successes": summary["successes"],
+                           "mean_fitness": summary["mean_fitness"], "states": e["states"],
+                           "dropped_after": e["dropped_after"], "champion": i == index})
+        return index, entries[index]["fsa"], summarise(entries[index]["trials"]), record

@@ -71,6 +71,8 @@ def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed:
     last = result.history[-1] if result.history else {}
     if "stop_test" in last:  # the staged stop rule's last test: how sure the run is of its FSA
         summary["stop_test"] = {k: v for k, v in last["stop_test"].items() if k != "index"}
+    if result.race is not None:  # how the champion was chosen among the finalists
+        summary["race"] = result.race
     if result.holdout is not None:  # the champion on the run's fixed held-out scenarios
         summary["holdout"] = result.holdout
     write_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")

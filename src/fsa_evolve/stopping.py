@@ -60,3 +60,17 @@ def pass_probability(rate: float, floor: float, attempt: int = 1, stages: Sequen
         after[ok | (k < floor * n)] = 0.0
         alive, done = after, n
     return passed
+
+
+RACE_STAGES = (100, 300, 1000)  # common fresh scenarios, in all, on which a run's finalists race
+
+
+def worse(leader: Sequence[bool], other: Sequence[bool], alpha: float = ALPHA) -> bool:
+    """Whether ``other`` succeeds significantly less often than ``leader`` on the same scenarios
+    (an exact one-sided McNemar test on the scenarios where exactly one of them succeeded)."""
+    from scipy.stats import binom
+
+    only_leader = sum(a and not b for a, b in zip(leader, other))
+    only_other = sum(b and not a for a, b in zip(leader, other))
+    n = only_leader + only_other
+    return n > 0 and float(binom.sf(only_leader - 1, n, 0.5)) <= alpha
