@@ -111,7 +111,8 @@ def seeds_section(task: str) -> list[str]:
 
 RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule",
                "restarts": "the staged rule and restarts after 30 stalled generations",
-               "islands": "the staged rule and 4 islands, migration every 10 generations"}
+               "islands": "the staged rule and 4 islands, migration every 10 generations",
+               "uncapped": "the staged rule and no stop on stall"}
 RELIABILITY_TASKS = ("reach", "stack_approach", "stack")
 
 

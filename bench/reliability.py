@@ -1,7 +1,7 @@
 """How often evolution works: one task, seeds no one tuned to (11 to 30 by default), under
 today's GA and under variants of it, each FSA re-tested on fresh scenarios.
 
-    python bench/reliability.py reach [--seeds 20] [--first 11] [--variants today staged restarts islands]
+    python bench/reliability.py reach [--seeds 20] [--first 11] [--variants today staged restarts islands uncapped]
                                       [--target 0.95] [--parallel 2] [--trials 395]
 
 Variant ``today`` is the task's own settings; the others add (``--target`` is the success rate
@@ -9,7 +9,9 @@ the run must reach):
 
 - ``staged``: the staged stop rule (``target_success``), nothing else;
 - ``restarts``: the staged rule, and a population stalled 30 generations restarts from its best;
-- ``islands``: the staged rule, and 4 islands that pass their best on every 10 generations.
+- ``islands``: the staged rule, and 4 islands that pass their best on every 10 generations;
+- ``uncapped``: the staged rule, and no stop on stall: every run that does not pass goes on
+  to the generation cap.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
 (``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
@@ -39,6 +41,7 @@ VARIANTS = {
     "staged": {"target_success": None},
     "restarts": {"target_success": None, "restart_after": 30},
     "islands": {"target_success": None, "islands": 4, "migration_every": 10},
+    "uncapped": {"target_success": None, "stall_generations": None},
 }
 
 
