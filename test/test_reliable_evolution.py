@@ -96,10 +96,12 @@ def test_the_staged_rule_passes_the_shipped_reach_fsa_and_stops_early_on_a_targe
     # its first stage is the plain rule's 100 scenarios of (CONFIRM, 7)
     plain = engine.confirm(fsa, 100, (Stream.CONFIRM, 7))
     assert test["successes"] == plain["successes"]
-    strict = Engine(task, make_config({**task.defaults, "target_success": 0.95, "target_fitness": 0.0}, source="t"),
+    # against a floor of 98 % the same FSA (about 99 %) needs more scenarios, on the same stream
+    strict = Engine(task, make_config({**task.defaults, "target_success": 1.0}, source="t"),
                     seed=1, executor=SerialExecutor()).staged_test(fsa, len(fsa), 7, attempt=3)
-    assert not strict["passed"] and strict["trials"] == 100 and strict["fitness"] > 0  # no more stages
-    assert strict["level"] == stopping.level(3) and strict["attempt"] == 3
+    assert strict["trials"] in stopping.STAGES[1:] and strict["level"] == stopping.level(3) and strict["attempt"] == 3
+    assert strict["passed"] == (stopping.verdict(strict["successes"], strict["trials"], 0.98, strict["level"]) == "pass")
+    assert strict["p_value"] == stopping.p_value(strict["successes"], strict["trials"], 0.98)
 
 
 def test_held_out_re_tests_do_not_change_the_evolution_and_follow_the_best_so_far():

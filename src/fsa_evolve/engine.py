@@ -303,9 +303,9 @@ class Engine:
 
     def staged_test(self, fsa: SkillFsa, size: float, g: int, attempt: int = 1) -> dict[str, Any]:
         """The run's ``attempt``-th test of the staged stop rule (``fsa_evolve.stopping``) on
-        ``fsa``: fresh scenarios of ``(CONFIRM, g)``, the first stage being the plain rule's; a
-        stage passes when the test does and the mean fitness (with the size penalty) holds the
-        target."""
+        ``fsa``: fresh scenarios of ``(CONFIRM, g)``, the first stage being the plain rule's.
+        The target fitness chose the candidate; its success rate alone decides (a task's
+        fitness also charges steps, which the success target does not ask about)."""
         config = self.config
         assert config.target_success is not None and config.target_fitness is not None
         floor = max(config.target_success - stopping.MARGIN, 0.0)
@@ -317,8 +317,8 @@ class Engine:
             k, n = summary["successes"], summary["trials"]
             fitness = summary["mean_fitness"] + config.size_penalty * size
             v = stopping.verdict(k, n, floor, level)
-            passed = v == "pass" and fitness <= config.target_fitness
-            if passed or v == "fail" or fitness > config.target_fitness:
+            passed = v == "pass"
+            if v != "more":
                 break
         return {"trials": n, "successes": k, "success_rate": k / n, "success_rate_ci95": list(wilson_interval(k, n)),
                 "fitness": float(fitness), "floor": floor, "p_value": stopping.p_value(k, n, floor), "level": level,

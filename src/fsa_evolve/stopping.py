@@ -3,8 +3,8 @@
 A generation's best that reaches the target fitness is re-tested on fresh scenarios in stages
 (``STAGES``: 100, then 300, 1,000 and 3,000 in all). At each stage an exact one-sided binomial
 test asks whether its success rate is above ``floor`` = target success - ``MARGIN``; it passes
-when the test's p-value is at most the stage's level (and its mean fitness holds the target),
-and gives up once its observed rate is below the floor. A run tests one candidate after
+when the test's p-value is at most the stage's level, and gives up once its observed rate is
+below the floor. A run tests one candidate after
 another, so the chance ``ALPHA`` is shared out over its tests as well as their stages: its
 j-th test has ``ALPHA`` 6 / (pi^2 j^2) (these sum to ``ALPHA``), split evenly over the
 stages. By the union bound, an FSA whose true rate is at the floor or below passes any of
@@ -45,8 +45,7 @@ def verdict(successes: int, trials: int, floor: float, level: float) -> str:
 
 def pass_probability(rate: float, floor: float, attempt: int = 1, stages: Sequence[int] = STAGES,
                      alpha: float = ALPHA) -> float:
-    """The exact chance that an FSA of true success ``rate`` passes a run's ``attempt``-th test
-    (success counts alone: the mean-fitness condition can only lower it)."""
+    """The exact chance that an FSA of true success ``rate`` passes a run's ``attempt``-th test."""
     from scipy.stats import binom
 
     at = level(attempt, stages, alpha)
