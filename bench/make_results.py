@@ -109,7 +109,7 @@ def seeds_section(task: str) -> list[str]:
     return lines + ["", source(name, data), ""]
 
 
-RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule",
+RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule and the finalists' race",
                "restarts": "the staged rule and restarts after 30 stalled generations",
                "islands": "the staged rule and 4 islands, migration every 10 generations",
                "uncapped": "the staged rule and no stop on stall"}
@@ -136,15 +136,34 @@ def reliability_section() -> list[str]:
         for key, v in variants.items():
             rows = v["rows"]
             rates = sorted(r["success_rate"] for r in rows)
-            stopped = sum(r["stop_reason"] == "target" for r in rows)
+            stopped = [r["success_rate"] for r in rows if r["stop_reason"] == "target"]
             body.append([f"{key}: {RELIABILITY.get(key, key)}", f"{v['reached']} of {len(rows)}",
                          pct(statistics.median(rates)), pct(rates[0]),
                          f"{statistics.median(r['generations'] for r in rows):g}",
                          f"{sum(r['evaluations'] for r in rows) / len(rows):,.0f}",
-                         f"{sum(r['seconds'] for r in rows) / len(rows):.0f}", f"{stopped} of {len(rows)}"])
+                         f"{sum(r['seconds'] for r in rows) / len(rows):.0f}", f"{len(stopped)} of {len(rows)}",
+                         pct(min(stopped)) if stopped else ""])
         lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
-                        "generations (median)", "evaluations (mean)", "wall s per run (mean)", "stopped on target"],
-                       body, [":--"] + ["---:"] * 7)
+                        "generations (median)", "evaluations (mean)", "wall s per run (mean)", "stopped on target",
+                        "worst of those"], body, [":--"] + ["---:"] * 8)
+        staged = [r for key, v in variants.items() if key != "today" for r in v["rows"]]
+        misses = [r for r in staged if r["success_rate"] < target and r["stop_reason"] != "target"]
+        held = [r["success_rate"] for r in staged if r["stop_reason"] == "target"]
+        if staged and held:
+            at = sum(h >= target for h in held)
+            near = sum(h >= target - 0.02 for h in held) - at
+            today = [r["success_rate"] for r in variants.get("today", {"rows": []})["rows"]
+                     if r["stop_reason"] == "target"]
+            lines += ["", f"Under the staged rule's variants {len(held)} runs stopped on the target: {at} of them "
+                      f"reached it on the fresh scenarios, {near} more were within its 2-point margin and "
+                      f"{len(held) - at - near} below (the worst {pct(min(held))})"
+                      + (f"; today's rule stopped {len(today)} runs, {sum(h < target for h in today)} of them "
+                         f"short of the target (the worst {pct(min(today))})" if today else "")
+                      + f". The staged variants' other misses are runs that never passed: "
+                      + ", ".join(f"{sum(r['stop_reason'] == why for r in misses)} {what}"
+                                  for why, what in (("stall", "stopped on stall"), ("generations", "ran to the cap"))
+                                  if any(r["stop_reason"] == why for r in misses))
+                      + "."]
         lines += ["", "Seed by seed (success on the fresh scenarios, with its Wilson interval; * the run stopped "
                   "on the target):", ""]
         keys = list(variants)
