@@ -21,7 +21,7 @@ sigma: 0.05
 size_penalty: 0.002        # fitness added per state
 target_fitness: 0.015      # must also hold on 100 fresh scenarios before the run stops (at most one failure)
 stall_generations: 150
-target_success: null       # a success rate turns on the staged stop rule (100, 300, 1,000 fresh scenarios)
+target_success: null       # a success rate turns on the staged stop rule (up to 3,000 fresh scenarios)
 holdout_every: 10          # re-test the best so far on fixed held-out scenarios this often (null: never)
 holdout_trials: 100
 islands: 1                 # populations evolving apart, passing their best on every migration_every generations

@@ -50,9 +50,9 @@ class EvolutionConfig:
     target_fitness: float | None = _setting(None, "number")  # stop when the generation's best reaches it
     stall_generations: int | None = _setting(None, "int", minimum=1)  # stop after this many generations
     # without improvement
-    # The staged stop rule: with a target success rate, a generation's best that reaches the
-    # target fitness is re-tested on 100, then 300, then 1,000 fresh scenarios and passes only
-    # when an exact binomial test puts it above target_success - 0.02 (5 % error over the stages).
+    # The staged stop rule (fsa_evolve.stopping): with a target success rate, a generation's best
+    # that reaches the target fitness is re-tested on up to 3,000 fresh scenarios and passes only
+    # when an exact binomial test puts it above target_success - 0.02 (5 % error over the run).
     target_success: float | None = _setting(None, "prob")
     holdout_every: int | None = _setting(10, "int", minimum=1, optional=True)  # re-test the best so far on the fixed
     holdout_trials: int = _setting(100, "int", minimum=1)  # held-out scenarios every so many generations

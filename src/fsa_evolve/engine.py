@@ -286,8 +286,8 @@ class Engine:
         if stop is None and g + 1 >= config.generations:
             stop = "generations"
         if config.holdout_every is not None and (g % config.holdout_every == 0 or stop is not None):
-            passed = stop == "target" and "stop_test" in stats  # then the FSA that passed is the champion
-            stats["holdout"] = self.holdout(population[b] if passed else best.genome, g if passed else best.generation)
+            staged = stop == "target" and "stop_test" in stats  # then the FSA that passed is the champion
+            stats["holdout"] = self.holdout(population[b] if staged else best.genome, g if staged else best.generation)
         new = RunState(g, population, scores, rng.bit_generator.state, best, stall, state.history + [stats],
                        stop is not None, stop)
         for reporter in self.reporters:
@@ -307,7 +307,7 @@ class Engine:
         The target fitness chose the candidate; its success rate alone decides (a task's
         fitness also charges steps, which the success target does not ask about)."""
         config = self.config
-        assert config.target_success is not None and config.target_fitness is not None
+        assert config.target_success is not None
         floor = max(config.target_success - stopping.MARGIN, 0.0)
         level = stopping.level(attempt)
         trials: list = []
@@ -324,19 +324,17 @@ class Engine:
                 "fitness": float(fitness), "floor": floor, "p_value": stopping.p_value(k, n, floor), "level": level,
                 "attempt": attempt, "passed": passed}
 
-    def holdout(self, genome: GenomeData, of_generation: int) -> dict[str, Any]:
-        """A champion (the best so far, found in ``of_generation``) on the run's fixed held-out
-        scenarios ``(HOLDOUT, 0 .. holdout_trials - 1)``: what it really does, beside the noisy
-        score that made it the best. The last answer is re-used while the champion stays."""
+    def holdout(self, genome: GenomeData, of_generation: int | None = None) -> dict[str, Any]:
+        """A champion (the best so far, found in ``of_generation`` when given) on the run's fixed
+        held-out scenarios ``(HOLDOUT, 0 .. holdout_trials - 1)``: what it really does, beside
+        the noisy score that made it the best. The last answer is re-used while the champion
+        stays; each call returns a dict of its own."""
         memo = getattr(self, "_holdout_memo", None)
-        if memo is not None and memo[0] == genome:
-            return {**memo[1], "of_generation": of_generation}
-        summary = self.confirm(genome_to_fsa(from_data(genome)), self.config.holdout_trials, (Stream.HOLDOUT,))
-        result = {"trials": summary["trials"], "successes": summary["successes"],
-                  "success_rate": summary["success_rate"], "success_rate_ci95": summary["success_rate_ci95"],
-                  "mean_fitness": summary["mean_fitness"], "of_generation": of_generation}
-        self._holdout_memo = (genome, result)
-        return result
+        if memo is None or memo[0] != genome:
+            summary = self.confirm(genome_to_fsa(from_data(genome)), self.config.holdout_trials, (Stream.HOLDOUT,))
+            memo = self._holdout_memo = (genome, {k: summary[k] for k in (
+                "trials", "successes", "success_rate", "success_rate_ci95", "mean_fitness")})
+        return {**memo[1], **({} if of_generation is None else {"of_generation": of_generation})}
 
     def _finish(self, state: RunState) -> RunResult:
         """Re-test the best-so-far and the last generation's leaders on fresh scenarios.
@@ -370,10 +368,7 @@ class Engine:
                 scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
                                fsa, summary))
             _, index, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
-        holdout = None
-        if self.config.holdout_every is not None:
-            holdout = self.holdout(finalists[index], -1)
-            del holdout["of_generation"]
+        holdout = self.holdout(finalists[index]) if self.config.holdout_every is not None else None
         return RunResult(
             best=champion,
             best_fitness=state.best.fitness,

@@ -1,9 +1,9 @@
 """A Jasmine arena: differential-drive bodies, six IR proximity sensors, walls, pillars, pushing.
 
 Each phase runs as one compiled kernel (``kernels``, numba) by default, or as numpy operations
-across robots (``kernels="numpy"``, the reference the kernels match float for float). Units: metres, seconds, radians; the arena spans
-x in [0, width], y in [0, length]. A body is a disc of ``body_radius`` (a 3 x 3 cm Jasmine).
-Sensor k (1..6) looks along heading + 60 (k - 1) degrees and sees, within +-30 degrees, the
+across robots (``kernels="numpy"``, the reference the kernels match float for float). Units:
+metres, seconds, radians; the arena spans x in [0, width], y in [0, length]. A body is a
+disc of ``body_radius`` (a 3 x 3 cm Jasmine). Sensor k (1..6) looks along heading + 60 (k - 1) degrees and sees, within +-30 degrees, the
 nearest surface: its reading is 255 (1 - gap / ir_range)^2 (0 beyond ``ir_range``, 255
 touching) plus Gaussian noise, rounded and clipped to a byte. Overlaps are resolved by
 moving both bodies apart equally (a robot driving into a still one pushes it), walls and
