@@ -11,7 +11,13 @@ the run must reach):
 - ``restarts``: the staged rule, and a population stalled 30 generations restarts from its best;
 - ``islands``: the staged rule, and 4 islands that pass their best on every 10 generations;
 - ``uncapped``: the staged rule, and no stop on stall: every run that does not pass goes on
-  to the generation cap.
+  to the generation cap;
+- ``strict``: the staged rule with no margin (it passes an FSA only when sure it is above the
+  target itself, not 2 points below);
+- ``resample``: ``strict``, and elites keep their trials (the best so far is the genome that
+  leads on all its trials);
+- ``resample_restarts``: ``resample``, and a restart when one genome has led 30 generations;
+- ``trials20``: ``strict``, with 20 scenarios per evaluation instead of the task's.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
 (``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
@@ -42,6 +48,10 @@ VARIANTS = {
     "restarts": {"target_success": None, "restart_after": 30},
     "islands": {"target_success": None, "islands": 4, "migration_every": 10},
     "uncapped": {"target_success": None, "stall_generations": None},
+    "strict": {"target_success": None, "target_margin": 0.0},
+    "resample": {"target_success": None, "target_margin": 0.0, "resample": True},
+    "resample_restarts": {"target_success": None, "target_margin": 0.0, "resample": True, "restart_after": 30},
+    "trials20": {"target_success": None, "target_margin": 0.0, "trials": 20},
 }
 
 
@@ -60,6 +70,7 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=2, help="processes of the report's re-tests")
     parser.add_argument("--trials", type=int, default=395, help="fresh scenarios per best FSA; default 395")
     parser.add_argument("--out", default=str(RESULTS / "reliability"))
+    parser.add_argument("--name", help="the result file is bench/results/reliability-NAME.json; default the task")
     args = parser.parse_args()
     seeds = list(range(args.first, args.first + args.seeds))
     result: dict = {"task": args.task, "seeds": seeds, "target": args.target, "trials": args.trials,
@@ -91,7 +102,7 @@ def main() -> int:
         print(f"{variant}: {reached}/{len(rows)} seeds at {args.target:.0%} or more on {args.trials} fresh scenarios; "
               f"median {sorted(r['success_rate'] for r in rows)[len(rows) // 2]:.1%}, "
               f"{sum(r['seconds'] for r in rows) / len(rows):.0f} s per run")
-    print(f"wrote {write_result(RESULTS / f'reliability-{args.task}.json', result)}")
+    print(f"wrote {write_result(RESULTS / f'reliability-{args.name or args.task}.json', result)}")
     return 0
 
 

@@ -27,12 +27,14 @@ VERSION = 1
 
 
 class Score(NamedTuple):
-    """How one individual of a generation did; stored in a checkpoint as a list of four numbers."""
+    """How one individual of a generation did; stored in a checkpoint as a list of five numbers
+    (four in checkpoints of older versions, whose individuals all had the config's trials)."""
 
     fitness: float  # mean trial fitness, without the size penalty
     successes: int  # trials that succeeded
     steps: int  # steps over all its trials
     states: int  # the genome's states (the size penalty's measure)
+    trials: int  # the trials behind it: the config's, or more for an elite that keeps them (resample)
 
 
 @dataclass
@@ -56,6 +58,7 @@ class RunState:
     history: list[dict[str, Any]] = field(default_factory=list)
     finished: bool = False
     stop_reason: str | None = None
+    contender: dict[str, Any] | None = None  # genome data: the best of the staged rule's tests that failed
 
 
 def _digest(payload: dict[str, Any]) -> str:
@@ -79,6 +82,7 @@ def save_checkpoint(path: str | Path, run: dict[str, Any], state: RunState) -> N
         "history": state.history,
         "finished": state.finished,
         "stop_reason": state.stop_reason,
+        **({} if state.contender is None else {"contender": state.contender}),
     }
     document = {"format": FORMAT, "version": VERSION, "sha256": _digest(payload), "payload": payload}
     write_atomic(path, json.dumps(document, separators=(",", ":")))
@@ -131,8 +135,10 @@ def load_checkpoint(
             scores=list(payload["scores"]), rng_state=payload["rng_state"], best=best,
             stall=int(payload["stall"]), history=list(payload["history"]),
             finished=bool(payload["finished"]), stop_reason=payload["stop_reason"],
+            contender=payload.get("contender"),
         )
-        genomes = [from_data(g) for g in state.population + ([best.genome] if best else [])]
+        genomes = [from_data(g) for g in state.population + ([best.genome] if best else [])
+                   + ([state.contender] if state.contender is not None else [])]
     except (KeyError, TypeError, ValueError, IndexError, AttributeError, OverflowError) as exc:  # int(inf)
         raise InputError(source, f"malformed checkpoint: {type(exc).__name__} {exc}") from None
     for i, genome in enumerate(genomes):
@@ -141,12 +147,13 @@ def load_checkpoint(
             raise InputError(source, f"malformed checkpoint: genome {i}: {problems[0]}")
     if len(state.scores) != len(state.population):
         raise InputError(source, "malformed checkpoint: scores and population differ in length")
+    trials = run["config"]["trials"] if isinstance(run.get("config"), dict) else None
     for i, row in enumerate(state.scores):
-        if not isinstance(row, list) or len(row) != len(Score._fields) \
+        if not isinstance(row, list) or len(row) not in (len(Score._fields) - 1, len(Score._fields)) \
                 or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row):
             raise InputError(source, f"malformed checkpoint: scores[{i}] is not {len(Score._fields)} numbers "
                              f"({', '.join(Score._fields)})")
-    state.scores = [Score(*row) for row in state.scores]
+    state.scores = [Score(*row) if len(row) == len(Score._fields) else Score(*row, trials) for row in state.scores]
     try:
         np.random.PCG64().state = state.rng_state
     except (TypeError, ValueError, KeyError) as exc:

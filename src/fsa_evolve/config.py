@@ -19,7 +19,7 @@ from fsa_evolve.inputs import read_yaml
 
 def _setting(default: Any, kind: str, *, minimum: int | None = None, choices: str = "", optional: bool = False
              ) -> Any:
-    """A field with its check beside it: ``kind`` is int, prob (a probability), nonneg (a
+    """A field with its check beside it: ``kind`` is int, bool, prob (a probability), nonneg (a
     number >= 0), number or choice (a name in the registry ``choices`` of fsa_evolve.operators);
     a value may be None (off) when its default is, or when ``optional``."""
     return field(default=default, metadata={"kind": kind, "minimum": minimum, "choices": choices,
@@ -52,8 +52,14 @@ class EvolutionConfig:
     # without improvement
     # The staged stop rule (fsa_evolve.stopping): with a target success rate, a generation's best
     # that reaches the target fitness is re-tested on up to 3,000 fresh scenarios and passes only
-    # when an exact binomial test puts it above target_success - 0.02 (5 % error over the run).
+    # when an exact binomial test puts it above target_success - target_margin (5 % error over
+    # the run); a margin of 0 asks for the target itself.
     target_success: float | None = _setting(None, "prob")
+    target_margin: float = _setting(0.02, "prob")
+    # Elites keep the trials of every generation they lived through; genomes are ranked by their
+    # mean over all their trials, shrunk towards the population's mean by one evaluation's worth
+    # (fsa_evolve.engine.Engine.fitness), and the best so far is the one that leads now.
+    resample: bool = _setting(False, "bool")
     holdout_every: int | None = _setting(10, "int", minimum=1, optional=True)  # re-test the best so far on the fixed
     holdout_trials: int = _setting(100, "int", minimum=1)  # held-out scenarios every so many generations
     islands: int = _setting(1, "int", minimum=1)  # populations that evolve apart, the best of each
@@ -78,6 +84,10 @@ def _check(source: str, key: str, value: Any) -> Any:
             raise InputError(source, f"{value!r} is not a whole number", key)
         if value < meta["minimum"]:
             raise InputError(source, f"{value} is below the minimum {meta['minimum']}", key)
+        return value
+    if kind == "bool":
+        if not isinstance(value, bool):
+            raise InputError(source, f"{value!r} is not true or false", key)
         return value
     if kind == "choice":
         from fsa_evolve import operators

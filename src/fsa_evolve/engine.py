@@ -9,6 +9,8 @@ and a run gives the same result, bit for bit, on 1 worker or many, and after any
 
 from __future__ import annotations
 
+import hashlib
+import json
 from dataclasses import dataclass
 from typing import Any, Protocol, Sequence
 
@@ -62,6 +64,7 @@ class Job:
     index: int
     parents: tuple[GenomeData, ...] = ()
     elite: bool = False  # carried over unchanged, and tested again on this generation's scenarios
+    source: int | None = None  # an elite's slot in the last generation (whose trials it keeps, with resample)
 
 
 class _Decoded:
@@ -129,7 +132,7 @@ class Breeder:
             data = job.parents[0] if genome is parent else to_data(genome)
         evaluator = GenerationEvaluator(self.task, self.seed, config.trials, config.budget)
         evaluation = evaluator((decoded.fsa(data, genome), job.generation))
-        return data, Score(evaluation.fitness, evaluation.successes, evaluation.steps, len(genome))
+        return data, Score(evaluation.fitness, evaluation.successes, evaluation.steps, len(genome), config.trials)
 
 
 class Engine:
@@ -179,6 +182,23 @@ class Engine:
         """Mean trial fitness plus the size penalty: what selection minimises."""
         return np.array([s.fitness + self.config.size_penalty * s.states for s in scores])
 
+    def shrunk(self, scores: Sequence[Score]) -> np.ndarray:
+        """``fitness`` with each genome's mean pulled towards the population's mean by one
+        evaluation's worth of trials (``config.trials``): an estimate that trusts a mean over
+        many trials more than a lucky one over few. It ranks genomes of equal trials as
+        ``fitness`` does; with resample it decides which genome leads."""
+        fitness = self.fitness(scores)
+        n = np.array([s.trials for s in scores], dtype=float)
+        prior = float(np.mean(fitness))
+        return (n * fitness + self.config.trials * prior) / (n + self.config.trials)
+
+    def leader(self, scores: Sequence[Score]) -> int:
+        """With resample, the genome that leads: the best ``shrunk`` estimate among those tested
+        on more than one generation's scenarios (any genome when none is)."""
+        shrunk = self.shrunk(scores)
+        tried = [i for i, s in enumerate(scores) if s.trials > self.config.trials]
+        return min(tried or range(len(scores)), key=lambda i: (shrunk[i], i))
+
     def _jobs(self, state: RunState, rng: np.random.Generator) -> list[Job]:
         config = self.config
         g = state.generation + 1
@@ -188,27 +208,31 @@ class Engine:
             return self._restart(state, g)
         fitness = self.fitness(state.scores)
         if config.islands == 1:
-            return self._island(state, rng, g, fitness, 0, config.population, None)
+            lead = self.leader(state.scores) if config.resample else None
+            return self._island(state, rng, g, fitness, 0, config.population, None, lead)
         bounds = spans(config.population, config.islands)
         best = [first + int(np.argmin(fitness[first:first + count])) for first, count in bounds]
         migrate = g % config.migration_every == 0
         jobs: list[Job] = []
         for k, (first, count) in enumerate(bounds):
-            migrant = state.population[best[k - 1]] if migrate else None  # from the previous island, a ring
+            migrant = best[k - 1] if migrate else None  # from the previous island, a ring
             jobs += self._island(state, rng, g, fitness, first, count, migrant)
         return jobs
 
     def _island(self, state: RunState, rng: np.random.Generator, g: int, fitness: np.ndarray, first: int,
-                count: int, migrant: GenomeData | None) -> list[Job]:
+                count: int, migrant: int | None, lead: int | None = None) -> list[Job]:
         """The children of the population's slots first .. first + count - 1, bred from its
-        parents there: the elites, a migrant (carried over, as an elite is), then offspring
-        of tournaments among those slots."""
+        parents there: the leader (with resample, when it is not among them) and the elites,
+        a migrant from slot ``migrant`` (carried over, as an elite is), then offspring of
+        tournaments among those slots."""
         config, population = self.config, state.population[first:first + count]
         fitness = fitness[first:first + count]
-        order = np.argsort(fitness, kind="stable")
-        jobs = [Job(g, first + i, (population[int(order[i])],), elite=True) for i in range(config.elitism)]
+        order = [first + int(i) for i in np.argsort(fitness, kind="stable")[:config.elitism]]
+        if lead is not None and lead not in order:
+            order = [lead] + order
+        jobs = [Job(g, first + k, (state.population[i],), elite=True, source=i) for k, i in enumerate(order)]
         if migrant is not None:
-            jobs.append(Job(g, first + len(jobs), (migrant,), elite=True))
+            jobs.append(Job(g, first + len(jobs), (state.population[migrant],), elite=True, source=migrant))
         select = SELECTIONS[config.selection]
         while len(jobs) < count:
             i = select(fitness, rng=rng, size=config.tournament_size)
@@ -225,7 +249,8 @@ class Engine:
         mutants, the other half new random genomes."""
         assert state.best is not None
         population = self.config.population
-        jobs = [Job(g, 0, (state.best.genome,), elite=True)]
+        source = state.population.index(state.best.genome) if state.best.genome in state.population else None
+        jobs = [Job(g, 0, (state.best.genome,), elite=True, source=source)]
         jobs += [Job(g, i, (state.best.genome,)) for i in range(1, population // 2)]
         jobs += [Job(g, i) for i in range(population // 2, population)]
         return jobs
@@ -239,11 +264,21 @@ class Engine:
         results = self.executor.map(self.breeder, jobs)
         population = [data for data, _ in results]
         scores = [score for _, score in results]
+        if config.resample:  # an elite keeps the trials it had, and adds this generation's
+            scores = [_merge(state.scores[job.source], score) if job.elite and job.source is not None else score
+                      for job, score in zip(jobs, scores)]
         fitness = self.fitness(scores)
         sizes = np.array([s.states for s in scores], dtype=float)
         b = int(np.argmin(fitness))
         best, stall = state.best, state.stall
-        if best is None or fitness[b] < best.fitness:
+        if config.resample:  # the best so far is the genome that leads; a stall, generations it has led
+            lead = self.leader(scores)
+            if best is not None and population[lead] == best.genome:
+                best, stall = Best(best.genome, float(fitness[lead]), int(scores[lead].successes), best.generation), \
+                    stall + 1
+            else:
+                best, stall = Best(population[lead], float(fitness[lead]), int(scores[lead].successes), g), 0
+        elif best is None or fitness[b] < best.fitness:
             best, stall = Best(population[b], float(fitness[b]), int(scores[b].successes), g), 0
         else:
             stall += 1
@@ -257,27 +292,33 @@ class Engine:
             "std": float(fitness.std()),
             "median": float(np.median(fitness)),
             "worst": float(fitness.max()),
-            "best_success_rate": scores[b].successes / config.trials,
-            "mean_success_rate": float(np.mean([s.successes for s in scores])) / config.trials,
-            "mean_episode_steps": sum(s.steps for s in scores) / (config.population * config.trials),
+            "best_success_rate": scores[b].successes / scores[b].trials,
+            "mean_success_rate": float(np.mean([s.successes / s.trials for s in scores])) if config.resample
+            else float(np.mean([s.successes for s in scores])) / config.trials,
+            "mean_episode_steps": sum(s.steps for s in scores) / sum(s.trials for s in scores),
             "best_size": int(sizes[b]),
             "mean_size": float(sizes.mean()),
             "best_so_far": best.fitness,
             "stall": stall,
         }
-        stop = None
-        if config.target_fitness is not None and fitness[b] <= config.target_fitness:
+        if config.resample:
+            stats["best_so_far_trials"] = int(scores[lead].trials)
+        stop, contender = None, state.contender
+        c = self._candidate(state, population, scores, fitness)
+        if c is not None:
             # A few noisy trials can flatter a genome: it must hold the target on fresh scenarios.
-            fsa = genome_to_fsa(from_data(population[b]))
+            fsa = genome_to_fsa(from_data(population[c]))
             if config.target_success is None:
                 summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.CONFIRM, g))
-                confirmed = summary["mean_fitness"] + config.size_penalty * sizes[b]
+                confirmed = summary["mean_fitness"] + config.size_penalty * sizes[c]
                 passed = confirmed <= config.target_fitness
             else:
-                attempt = 1 + sum("stop_test" in row for row in state.history)
-                test = self.staged_test(fsa, float(sizes[b]), g, attempt)
-                stats["stop_test"] = {**test, "index": b}
+                tests = [row["stop_test"] for row in state.history if "stop_test" in row]
+                test = self.staged_test(fsa, float(sizes[c]), g, len(tests) + 1)
+                stats["stop_test"] = {**test, "index": c, "genome": _digest(population[c])}
                 confirmed, passed = test["fitness"], test["passed"]
+                if not passed and all(test["success_rate_ci95"][0] > t["success_rate_ci95"][0] for t in tests):
+                    contender = population[c]  # the surest of the FSAs that failed: a finalist
             stats["confirmed"] = float(confirmed)
             if passed:
                 stop = "target"
@@ -287,12 +328,33 @@ class Engine:
             stop = "generations"
         if config.holdout_every is not None and (g % config.holdout_every == 0 or stop is not None):
             staged = stop == "target" and "stop_test" in stats  # then the FSA that passed is the champion
-            stats["holdout"] = self.holdout(population[b] if staged else best.genome, g if staged else best.generation)
+            stats["holdout"] = self.holdout(population[c] if staged else best.genome, g if staged else best.generation)
         new = RunState(g, population, scores, rng.bit_generator.state, best, stall, state.history + [stats],
-                       stop is not None, stop)
+                       stop is not None, stop, contender)
         for reporter in self.reporters:
             reporter.on_generation(stats, new)
         return new
+
+    def _candidate(self, state: RunState, population: list[GenomeData], scores: list[Score],
+                   fitness: np.ndarray) -> int | None:
+        """The genome a stop test re-tests this generation, if any: the generation's best when it
+        reaches the target fitness. With the staged rule, no genome is tested twice (the best
+        one not yet tested, at the target fitness, is); with resample, only genomes tried on more
+        than one generation's scenarios are candidates, best ``shrunk`` estimate first."""
+        config = self.config
+        if config.target_fitness is None:
+            return None
+        if config.target_success is None and not config.resample:
+            b = int(np.argmin(fitness))
+            return b if fitness[b] <= config.target_fitness else None
+        tested = {row["stop_test"].get("genome") for row in state.history if "stop_test" in row}
+        rank = self.shrunk(scores) if config.resample else fitness
+        for i in np.argsort(rank, kind="stable"):
+            i = int(i)
+            if fitness[i] <= config.target_fitness and (not config.resample or scores[i].trials > config.trials) \
+                    and (config.target_success is None or _digest(population[i]) not in tested):
+                return i
+        return None
 
     def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...], first: int = 0) -> dict[str, Any]:
         return summarise(self._trials(fsa, trials, key, first))
@@ -308,7 +370,8 @@ class Engine:
         fitness also charges steps, which the success target does not ask about)."""
         config = self.config
         assert config.target_success is not None
-        floor = max(config.target_success - stopping.MARGIN, 0.0)
+        floor = max(config.target_success - config.target_margin, 0.0)
+        give_up = max(config.target_success - stopping.MARGIN, 0.0)
         level = stopping.level(attempt)
         trials: list = []
         for stage in stopping.STAGES:
@@ -316,7 +379,7 @@ class Engine:
             summary = summarise(trials)
             k, n = summary["successes"], summary["trials"]
             fitness = summary["mean_fitness"] + config.size_penalty * size
-            v = stopping.verdict(k, n, floor, level)
+            v = stopping.verdict(k, n, floor, level, give_up)
             passed = v == "pass"
             if v != "more":
                 break
@@ -345,12 +408,15 @@ class Engine:
         stop rule ended the run, the FSA it passed.
         """
         assert state.best is not None
-        order = np.argsort(self.fitness(state.scores), kind="stable")
+        order = np.argsort(self.shrunk(state.scores) if self.config.resample else self.fitness(state.scores),
+                           kind="stable")
         test = state.history[-1].get("stop_test") if state.history else None
         if state.stop_reason == "target" and test is not None:  # the staged rule passed this FSA: it is the champion
             finalists = [state.population[test["index"]]]
         else:
             finalists = [state.best.genome]
+            if state.contender is not None and state.contender not in finalists:
+                finalists.append(state.contender)
             for i in order:
                 if len(finalists) == FINALISTS:
                     break
@@ -417,3 +483,15 @@ class Engine:
                            "mean_fitness": summary["mean_fitness"], "states": e["states"],
                            "dropped_after": e["dropped_after"], "champion": i == index})
         return index, entries[index]["fsa"], summarise(entries[index]["trials"]), record
+
+
+def _merge(old: Score, new: Score) -> Score:
+    """One genome's score over the trials of both."""
+    trials = old.trials + new.trials
+    return Score((old.fitness * old.trials + new.fitness * new.trials) / trials, old.successes + new.successes,
+                 old.steps + new.steps, new.states, trials)
+
+
+def _digest(genome: GenomeData) -> str:
+    """A short name of a genome's data, for telling whether it was tested before."""
+    return hashlib.sha256(json.dumps(genome, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]

@@ -2,9 +2,10 @@
 
 A generation's best that reaches the target fitness is re-tested on fresh scenarios in stages
 (``STAGES``: 100, then 300, 1,000 and 3,000 in all). At each stage an exact one-sided binomial
-test asks whether its success rate is above ``floor`` = target success - ``MARGIN``; it passes
-when the test's p-value is at most the stage's level, and gives up once its observed rate is
-below the floor. A run tests one candidate after
+test asks whether its success rate is above ``floor`` = target success - margin (``MARGIN``
+unless the run sets another; 0 asks for the target itself); it passes when the test's p-value
+is at most the stage's level, and gives up once its observed rate is below ``give_up`` =
+target success - ``MARGIN`` (the floor itself when the margin is ``MARGIN``). A run tests one candidate after
 another, so the chance ``ALPHA`` is shared out over its tests as well as their stages: its
 j-th test has ``ALPHA`` 6 / (pi^2 j^2) (these sum to ``ALPHA``), split evenly over the
 stages. By the union bound, an FSA whose true rate is at the floor or below passes any of
@@ -36,19 +37,21 @@ def p_value(successes: int, trials: int, floor: float) -> float:
     return float(binom.sf(successes - 1, trials, floor))
 
 
-def verdict(successes: int, trials: int, floor: float, level: float) -> str:
-    """``"pass"``, ``"fail"`` (the rate is below the floor: stop testing) or ``"more"``."""
+def verdict(successes: int, trials: int, floor: float, level: float, give_up: float | None = None) -> str:
+    """``"pass"``, ``"fail"`` (the rate is below ``give_up``, by default the floor: stop testing)
+    or ``"more"``."""
     if p_value(successes, trials, floor) <= level:
         return "pass"
-    return "fail" if successes < floor * trials else "more"
+    return "fail" if successes < (floor if give_up is None else give_up) * trials else "more"
 
 
 def pass_probability(rate: float, floor: float, attempt: int = 1, stages: Sequence[int] = STAGES,
-                     alpha: float = ALPHA) -> float:
+                     alpha: float = ALPHA, give_up: float | None = None) -> float:
     """The exact chance that an FSA of true success ``rate`` passes a run's ``attempt``-th test."""
     from scipy.stats import binom
 
     at = level(attempt, stages, alpha)
+    give_up = floor if give_up is None else give_up
     alive = np.ones(1)  # alive[k]: P(still testing with k successes so far)
     done, passed = 0, 0.0
     for n in stages:
@@ -56,7 +59,7 @@ def pass_probability(rate: float, floor: float, attempt: int = 1, stages: Sequen
         k = np.arange(len(after))
         ok = binom.sf(k - 1, n, floor) <= at  # the verdicts of ``verdict``, for every k at once
         passed += float(after[ok].sum())
-        after[ok | (k < floor * n)] = 0.0
+        after[ok | (k < give_up * n)] = 0.0
         alive, done = after, n
     return passed
 
