@@ -17,7 +17,9 @@ the run must reach):
 - ``resample``: ``strict``, and elites keep their trials (the best so far is the genome that
   leads on all its trials);
 - ``resample_restarts``: ``resample``, and a restart when one genome has led 30 generations;
-- ``trials20``: ``strict``, with 20 scenarios per evaluation instead of the task's.
+- ``trials20``: ``strict``, with 20 scenarios per evaluation instead of the task's;
+- ``strict_restarts``: ``strict``, and a population stalled 30 generations restarts from its best;
+- ``strict_uncapped``: ``strict``, and no stop on stall.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
 (``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
@@ -52,6 +54,8 @@ VARIANTS = {
     "resample": {"target_success": None, "target_margin": 0.0, "resample": True},
     "resample_restarts": {"target_success": None, "target_margin": 0.0, "resample": True, "restart_after": 30},
     "trials20": {"target_success": None, "target_margin": 0.0, "trials": 20},
+    "strict_restarts": {"target_success": None, "target_margin": 0.0, "restart_after": 30},
+    "strict_uncapped": {"target_success": None, "target_margin": 0.0, "stall_generations": None},
 }
 
 

@@ -244,6 +244,7 @@ def test_an_fsa_running_stack_yaml_which_runs_reach_yaml_takes_the_offline_runti
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack", "_seed:=4"), \
             node(env, "executive.py"):
         seen = check(env, "run", str(top))
+    assert seen["outcome"] != "aborted", seen["reason"]
     assert seen["all_steps"] == expected, seen
     assert seen["outcome"] == offline.outcome and seen["trace"] == [f"run:{expected[-1][1]}"]
 

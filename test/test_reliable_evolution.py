@@ -51,10 +51,21 @@ def test_the_staged_rules_chances_are_the_ones_the_design_states():
     assert chances(0.95, 1) == [1.9, 84.0, 95.0]
     assert chances(0.95, 40) == [0.0, 46.7, 94.8]
     assert chances(0.98, 1) == [1.6, 94.5, 99.7]
+
+    def strict(target: float, attempt: int) -> list[float]:  # no margin: the floor is the target
+        return [round(100 * stopping.pass_probability(rate, target, attempt, give_up=target - stopping.MARGIN), 1)
+                for rate in (target, target + 0.01, target + 0.02)]
+
+    assert strict(0.95, 1) == [2.2, 56.9, 98.9]
+    assert strict(0.95, 40) == [0.0, 2.6, 83.9]
+    assert strict(0.98, 1) == [1.2, 97.7, 100.0]
     design = " ".join((ROOT / "docs" / "design.md").read_text().split())
     for text in ("at a 95 % target, an FSA at the floor passes the first test with 1.9 %, one at the target with "
                  "84.0 %, one a point above with 95.0 %; at the 40th test 0.0 %, 46.7 % and 94.8 %; at a 98 % "
-                 "target the first test passes 1.6 %, 94.5 % and 99.7 %",):
+                 "target the first test passes 1.6 %, 94.5 % and 99.7 %",
+                 "at 95 % an FSA at the target passes the first test with 2.2 %, one a point above with 56.9 %, two "
+                 "points above with 98.9 % (at the 40th test 0.0 %, 2.6 %, 83.9 %); at 98 % the first test passes "
+                 "1.2 %, 97.7 % and 100.0 %"):
         assert text in design
 
 
@@ -117,9 +128,9 @@ def test_held_out_re_tests_do_not_change_the_evolution_and_follow_the_best_so_fa
     assert held[7]["success_rate"] == held[7]["successes"] / 100 and last["best_so_far"] == on.best_fitness
 
 
-def _state_after(settings: dict, generations: int):
+def _state_after(settings: dict, generations: int, seed: int = 5):
     config = make_config({**SMALL, "generations": generations, **settings}, source="test")
-    engine = Engine(get_task("grasp"), config, seed=5, executor=SerialExecutor())
+    engine = Engine(get_task("grasp"), config, seed=seed, executor=SerialExecutor())
     state = engine.initial_state()
     for _ in range(generations):
         state = engine._generation(state)
@@ -215,3 +226,97 @@ def test_a_staged_run_that_misses_its_target_races_its_finalists():
     plain = _run({"generations": 6, "target_fitness": 0.0}, seed=4)
     assert plain.race is None and plain.history == [{k: v for k, v in row.items() if k != "stop_test"}
                                                     for row in run.history]
+
+
+def test_a_stop_test_without_a_margin_passes_an_fsa_at_the_target_with_a_chance_under_5_percent():
+    target = 0.95
+    give_up = target - stopping.MARGIN
+    at = sum(stopping.pass_probability(target, target, j, give_up=give_up) for j in range(1, 201))
+    assert 0.005 < at <= stopping.ALPHA  # the bound holds for the target itself, and is not vacuous
+    assert stopping.pass_probability(0.97, target, 1, give_up=give_up) > 0.9  # two points above: nearly always
+    # giving up lower keeps an FSA a little above the target in the test longer, never shorter
+    assert stopping.pass_probability(0.96, target, 1, give_up=give_up) > stopping.pass_probability(0.96, target, 1)
+    assert stopping.verdict(93, 100, 0.95, 0.01, give_up=0.93) == "more"
+    assert stopping.verdict(92, 100, 0.95, 0.01, give_up=0.93) == "fail"
+
+
+def test_the_staged_test_without_a_margin_asks_for_the_target_and_gives_up_two_points_below():
+    task = get_task("reach")
+    fsa = load_fsa(ROOT / "config" / "fsa" / "reach.yaml", task.library.specs)
+    engine = Engine(task, make_config({**task.defaults, "target_success": 0.95, "target_margin": 0.0}, source="t"),
+                    seed=1, executor=SerialExecutor())
+    test = engine.staged_test(fsa, len(fsa), 7)
+    assert test["floor"] == 0.95 and test["p_value"] == stopping.p_value(test["successes"], test["trials"], 0.95)
+    assert test["passed"] == (stopping.verdict(test["successes"], test["trials"], 0.95, test["level"], 0.93) == "pass")
+
+
+def test_a_staged_run_tests_no_fsa_twice_and_keeps_the_surest_failure_as_a_finalist():
+    run = _run({"generations": 10, "target_success": 0.99, "target_fitness": 1.0}, seed=4)
+    tests = [row["stop_test"] for row in run.history if "stop_test" in row]
+    assert len(tests) >= 3 and len({t["genome"] for t in tests}) == len(tests)
+    assert run.stop_reason != "target" and run.race is not None
+    # the finalists: the best so far, the failed test with the highest lower bound, the last generation's best
+    assert max(t["success_rate_ci95"][0] for t in tests) > 0
+    surest = max(tests, key=lambda t: t["success_rate_ci95"][0])
+    engine, state = _state_after({"generations": 10, "target_success": 0.99, "target_fitness": 1.0}, 10, seed=4)
+    assert state.contender is not None and engine._finish(state).race == run.race
+    from fsa_evolve.engine import _digest
+    assert _digest(state.contender) == surest["genome"]
+
+
+def test_resampled_elites_keep_their_trials_and_the_genome_that_leads_on_them_is_the_best_so_far():
+    engine, state = _state_after({"resample": True}, 6)
+    trials = [s.trials for s in state.scores]
+    assert all(n % 3 == 0 for n in trials) and max(trials) > 3 and sorted(trials)[-4] == 3  # at most the leader and 2 elites
+    lead = engine.leader(state.scores)
+    assert state.best.genome == state.population[lead] and state.scores[lead].trials > 3
+    jobs = engine._jobs(state, np.random.default_rng(0))
+    elites = [j for j in jobs if j.elite]
+    assert elites[0].source == lead and len(elites) in (2, 3)
+    new = engine._generation(state)
+    for job in elites:  # each elite's score is over its old trials and this generation's
+        old, now = state.scores[job.source], new.scores[job.index]
+        assert now.trials == old.trials + 3 and now.successes >= old.successes
+    # ranking: a mean over many trials beats an equal one over few, and among equals nothing changes
+    from fsa_evolve.checkpoint import Score
+    shrunk = engine.shrunk([Score(0.1, 9, 0, 1, 30), Score(0.1, 3, 0, 1, 3), Score(0.5, 0, 0, 1, 3)])
+    assert shrunk[0] < shrunk[1] < shrunk[2]
+
+
+def test_a_resampled_run_is_reproducible_serial_parallel_and_resumed(tmp_path):
+    from fsa_evolve.checkpoint import load_checkpoint, save_checkpoint
+    from fsa_evolve.executors import ProcessPoolExecutor
+
+    settings = {"generations": 10, "resample": True, "restart_after": 3}
+    serial = _run(settings)
+    config = make_config({**SMALL, **settings}, source="test")
+    with ProcessPoolExecutor(2) as pool:
+        parallel = Engine(get_task("grasp"), config, seed=3, executor=pool).run()
+    assert parallel.history == serial.history and parallel.best == serial.best
+    assert serial.history != _run({"generations": 10}).history
+    engine, state = _state_after(settings, 4, seed=3)
+    save_checkpoint(tmp_path / "c.json", engine.identity, state)
+    again = load_checkpoint(tmp_path / "c.json", run=engine.identity, specs=engine.specs)
+    assert again.scores == state.scores and max(s.trials for s in again.scores) > 3
+    assert engine.run(again).history == serial.history
+
+
+def test_a_checkpoint_of_four_numbers_a_score_loads_with_the_configs_trials(tmp_path):
+    import hashlib
+    from fsa_evolve.checkpoint import load_checkpoint, save_checkpoint
+
+    engine, state = _state_after({}, 2)
+    path = tmp_path / "c.json"
+    save_checkpoint(path, engine.identity, state)
+    document = json.loads(path.read_text())
+    document["payload"]["scores"] = [row[:4] for row in document["payload"]["scores"]]
+    text = json.dumps(document["payload"], sort_keys=True, separators=(",", ":"))
+    document["sha256"] = hashlib.sha256(text.encode()).hexdigest()
+    path.write_text(json.dumps(document))
+    again = load_checkpoint(path, run=engine.identity, specs=engine.specs)
+    assert again.scores == state.scores and {s.trials for s in again.scores} == {3}
+
+
+def test_resample_must_be_true_or_false():
+    with pytest.raises(InputError, match=re.escape("resample: 1 is not true or false")):
+        make_config({**SMALL, "resample": 1}, source="test")
