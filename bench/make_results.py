@@ -112,13 +112,33 @@ def seeds_section(task: str) -> list[str]:
 RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule and the finalists' race",
                "restarts": "the staged rule and restarts after 30 stalled generations",
                "islands": "the staged rule and 4 islands, migration every 10 generations",
-               "uncapped": "the staged rule and no stop on stall"}
+               "uncapped": "the staged rule and no stop on stall",
+               "strict": "the staged rule without its margin (it must be sure of the target itself)",
+               "resample": "`strict`, and elites that keep their trials (the leader on them is the best so far)",
+               "resample_restarts": "`resample`, and restarts when one genome has led 30 generations",
+               "trials20": "`strict`, with 20 scenarios per evaluation",
+               "trials20_restarts": "`trials20`, and restarts after 30 stalled generations",
+               "trials20_uncapped": "`trials20`, and no stop on stall",
+               "strict_restarts": "`strict`, and restarts after 30 stalled generations",
+               "strict_uncapped": "`strict`, and no stop on stall"}
 RELIABILITY_TASKS = ("reach", "stack_approach", "stack")
+RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
+                       "tests; the runs of the next table have neither."),
+                      ("-strict", ": the stop test without a margin, and more evidence", ""))
+
+
+def trials(task: str, settings: dict) -> int:
+    """Scenarios per evaluation in a variant of ``task``."""
+    from fsa_evolve.config import make_config
+    from fsa_evolve.tasks import get_task
+
+    return settings.get("trials") or make_config(get_task(task).defaults, source=task).trials
 
 
 def reliability_section() -> list[str]:
     """One task per result file reliability-T.json, every variant on the same seeds."""
-    present = [t for t in RELIABILITY_TASKS if (RESULTS / f"reliability-{t}.json").is_file()]
+    present = [(f"{t}{suffix}", t, heading, note) for t in RELIABILITY_TASKS
+               for suffix, heading, note in RELIABILITY_ROUNDS if (RESULTS / f"reliability-{t}{suffix}.json").is_file()]
     if not present:
         return []
     lines = ["## Evolution on seeds no one tuned to", "",
@@ -126,12 +146,16 @@ def reliability_section() -> list[str]:
              "its own settings and under variants meant to make every run work, each best FSA then re-tested "
              "on fresh scenarios (`fsa-evolve report`, the same scenarios for every variant). The staged "
              "stop rule and the mechanisms are described in [design.md](design.md#genome-operators-and-engine); "
-             "`python bench/reliability.py T` makes each table.", ""]
-    for task in present:
-        name = f"reliability-{task}.json"
+             "`python bench/reliability.py T` makes each table. Runs went two at a time, some of them beside "
+             "other benchmarks, so their wall times are rough: the episodes of evolution (evaluations times "
+             "scenarios each, stop tests not counted) compare the cost.", ""]
+    for stem, task, heading, note in present:
+        name = f"reliability-{stem}.json"
         data = load(name)
         target, variants = data["target"], data["variants"]
-        lines += [f"### `{task}`", "", f"The target: {pct(target, 0)} success on {data['trials']} fresh scenarios.", ""]
+        note = note if any(k != "today" for k in variants) else ""
+        lines += [f"### `{task}`{heading}", "", f"The target: {pct(target, 0)} success on {data['trials']} fresh "
+                  f"scenarios.{' ' + note if note else ''}", ""]
         body = []
         for key, v in variants.items():
             rows = v["rows"]
@@ -140,11 +164,11 @@ def reliability_section() -> list[str]:
             body.append([f"{key}: {RELIABILITY.get(key, key)}", f"{v['reached']} of {len(rows)}",
                          pct(statistics.median(rates)), pct(rates[0]),
                          f"{statistics.median(r['generations'] for r in rows):g}",
-                         f"{sum(r['evaluations'] for r in rows) / len(rows):,.0f}",
+                         f"{sum(r['evaluations'] for r in rows) / len(rows) * trials(task, v['settings']) / 1000:,.0f}",
                          f"{sum(r['seconds'] for r in rows) / len(rows):.0f}", f"{len(stopped)} of {len(rows)}",
                          pct(min(stopped)) if stopped else ""])
         lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
-                        "generations (median)", "evaluations (mean)", "wall s per run (mean)", "stopped on target",
+                        "generations (median)", "episodes (mean, thousands)", "wall s per run (mean)", "stopped on target",
                         "worst of those"], body, [":--"] + ["---:"] * 8)
         staged = [r for key, v in variants.items() if key != "today" for r in v["rows"]]
         misses = [r for r in staged if r["success_rate"] < target and r["stop_reason"] != "target"]
@@ -155,7 +179,7 @@ def reliability_section() -> list[str]:
             today = [r["success_rate"] for r in variants.get("today", {"rows": []})["rows"]
                      if r["stop_reason"] == "target"]
             lines += ["", f"Under the staged rule's variants {len(held)} runs stopped on the target: {at} of them "
-                      f"reached it on the fresh scenarios, {near} more were within its 2-point margin and "
+                      f"reached it on the fresh scenarios, {near} more were within 2 points of it and "
                       f"{len(held) - at - near} below (the worst {pct(min(held))})"
                       + (f"; today's rule stopped {len(today)} runs, {sum(h < target for h in today)} of them "
                          f"short of the target (the worst {pct(min(today))})" if today else "")

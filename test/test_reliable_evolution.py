@@ -320,3 +320,21 @@ def test_a_checkpoint_of_four_numbers_a_score_loads_with_the_configs_trials(tmp_
 def test_resample_must_be_true_or_false():
     with pytest.raises(InputError, match=re.escape("resample: 1 is not true or false")):
         make_config({**SMALL, "resample": 1}, source="test")
+
+
+def test_the_shipped_reliable_settings_are_the_ones_measured_on_untuned_seeds():
+    from fsa_evolve.config import load_config_file
+
+    for path in sorted((ROOT / "config" / "reliable").glob("*.yaml")):
+        task = get_task(path.stem)
+        base = make_config(task.defaults, source="defaults")
+        config = load_config_file(path, base=base)
+        changed = {k: v for k, v in config.to_dict().items() if base.to_dict()[k] != v}
+        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{path.stem}-strict.json").read_text())
+        variant = RELIABLE[path.stem]
+        assert changed == {k: v for k, v in measured["variants"][variant]["settings"].items()
+                           if base.to_dict()[k] != v}, path
+        assert measured["variants"][variant]["reached"] >= 18  # the share: 18 of 20 seeds
+
+
+RELIABLE = {"reach": "trials20_uncapped", "stack_approach": "strict_uncapped"}
