@@ -170,6 +170,10 @@ def reliability_section() -> list[str]:
         lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
                         "generations (median)", "episodes (mean, thousands)", "wall s per run (mean)", "stopped on target",
                         "worst of those"], body, [":--"] + ["---:"] * 8)
+        resumed = sum(r.get("resumed", False) for v in variants.values() for r in v["rows"])
+        if resumed:
+            lines += ["", f"{resumed} of these runs were interrupted and resumed; their wall time counts the "
+                      "resumed part only (their results are those of an uninterrupted run)."]
         staged = [r for key, v in variants.items() if key != "today" for r in v["rows"]]
         misses = [r for r in staged if r["success_rate"] < target and r["stop_reason"] != "target"]
         held = [r["success_rate"] for r in staged if r["stop_reason"] == "target"]

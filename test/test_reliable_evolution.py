@@ -334,7 +334,11 @@ def test_the_shipped_reliable_settings_are_the_ones_measured_on_untuned_seeds():
         variant = RELIABLE[path.stem]
         assert changed == {k: v for k, v in measured["variants"][variant]["settings"].items()
                            if base.to_dict()[k] != v}, path
-        assert measured["variants"][variant]["reached"] >= 18  # the share: 18 of 20 seeds
+        reached = measured["variants"][variant]["reached"]
+        assert reached >= 18  # the share asked of a task's reliable settings: 18 of 20 seeds
+        readme = " ".join((ROOT / "README.md").read_text().split())
+        assert f"`--config config/reliable/{path.stem}.yaml` are settings with which {reached} of 20 untuned" \
+            in readme or path.stem != "reach"
 
 
 RELIABLE = {"reach": "trials20_uncapped", "stack_approach": "strict_uncapped"}
