@@ -187,10 +187,11 @@ def reliability_section() -> list[str]:
                       f"{len(held) - at - near} below (the worst {pct(min(held))})"
                       + (f"; today's rule stopped {len(today)} runs, {sum(h < target for h in today)} of them "
                          f"short of the target (the worst {pct(min(today))})" if today else "")
-                      + f". The staged variants' other misses are runs that never passed: "
-                      + ", ".join(f"{sum(r['stop_reason'] == why for r in misses)} {what}"
-                                  for why, what in (("stall", "stopped on stall"), ("generations", "ran to the cap"))
-                                  if any(r["stop_reason"] == why for r in misses))
+                      + (". The staged variants' other misses are runs that never passed: "
+                         + ", ".join(f"{sum(r['stop_reason'] == why for r in misses)} {what}"
+                                     for why, what in (("stall", "stopped on stall"), ("generations", "ran to the cap"))
+                                     if any(r["stop_reason"] == why for r in misses)) if misses else
+                         ". The staged variants missed the target on no other run")
                       + "."]
         lines += ["", "Seed by seed (success on the fresh scenarios, with its Wilson interval; * the run stopped "
                   "on the target):", ""]

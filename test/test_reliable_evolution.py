@@ -337,8 +337,9 @@ def test_the_shipped_reliable_settings_are_the_ones_measured_on_untuned_seeds():
         reached = measured["variants"][variant]["reached"]
         assert reached >= 18  # the share asked of a task's reliable settings: 18 of 20 seeds
         readme = " ".join((ROOT / "README.md").read_text().split())
-        assert f"`--config config/reliable/{path.stem}.yaml` are settings with which {reached} of 20 untuned" \
-            in readme or path.stem != "reach"
+        said = {"reach": f"`--config config/reliable/reach.yaml` are settings with which {reached} of 20 untuned seeds",
+                "stack_approach": f"(`stack_approach.yaml`: {reached} of 20, 98 %)"}
+        assert said[path.stem] in readme
 
 
 RELIABLE = {"reach": "trials20_uncapped", "stack_approach": "strict_uncapped"}
