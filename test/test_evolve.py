@@ -276,6 +276,7 @@ def test_a_picture_that_cannot_be_written_is_one_line(tmp_path) -> None:
 @pytest.mark.parametrize("edit, message", [
     (lambda p: p.update(rng_state={"bit_generator": "PCG64", "state": "junk"}), "rng_state is not a PCG64 state"),
     (lambda p: p["scores"].__setitem__(0, [0.5, 1]), "scores[0] is not 5 numbers"),
+    (lambda p: p["scores"].__setitem__(0, [0.5, 1, 3, 2, 0]), "scores[0] counts 0 trials"),
 ])
 def test_an_edited_checkpoint_with_a_valid_checksum_is_still_checked(tmp_path, edit, message) -> None:
     from fsa_evolve.checkpoint import _digest

@@ -343,3 +343,11 @@ def test_the_shipped_reliable_settings_are_the_ones_measured_on_untuned_seeds():
 
 
 RELIABLE = {"reach": "trials20_uncapped", "stack_approach": "strict_uncapped"}
+
+
+def test_with_islands_a_resampled_leader_is_carried_over_on_its_own_island():
+    engine, state = _state_after({"resample": True, "islands": 2, "elitism": 1}, 4)
+    lead = engine.leader(state.scores)
+    jobs = engine._jobs(state, np.random.default_rng(0))
+    carried = [j for j in jobs if j.elite and j.source == lead]
+    assert len(carried) == 1 and (carried[0].index >= 10) == (lead >= 10)

@@ -154,6 +154,10 @@ def load_checkpoint(
             raise InputError(source, f"malformed checkpoint: scores[{i}] is not {len(Score._fields)} numbers "
                              f"({', '.join(Score._fields)})")
     state.scores = [Score(*row) if len(row) == len(Score._fields) else Score(*row, trials) for row in state.scores]
+    for i, score in enumerate(state.scores):
+        if not isinstance(score.trials, int) or score.trials < 1:
+            raise InputError(source, f"malformed checkpoint: scores[{i}] counts {score.trials!r} trials, "
+                             "not a whole number of at least 1")
     try:
         np.random.PCG64().state = state.rng_state
     except (TypeError, ValueError, KeyError) as exc:

@@ -207,8 +207,8 @@ class Engine:
         if config.restart_after is not None and state.stall and state.stall % config.restart_after == 0:
             return self._restart(state, g)
         fitness = self.fitness(state.scores)
+        lead = self.leader(state.scores) if config.resample else None
         if config.islands == 1:
-            lead = self.leader(state.scores) if config.resample else None
             return self._island(state, rng, g, fitness, 0, config.population, None, lead)
         bounds = spans(config.population, config.islands)
         best = [first + int(np.argmin(fitness[first:first + count])) for first, count in bounds]
@@ -216,7 +216,8 @@ class Engine:
         jobs: list[Job] = []
         for k, (first, count) in enumerate(bounds):
             migrant = best[k - 1] if migrate else None  # from the previous island, a ring
-            jobs += self._island(state, rng, g, fitness, first, count, migrant)
+            mine = lead if lead is not None and first <= lead < first + count else None  # the leader stays home
+            jobs += self._island(state, rng, g, fitness, first, count, migrant, mine)
         return jobs
 
     def _island(self, state: RunState, rng: np.random.Generator, g: int, fitness: np.ndarray, first: int,
