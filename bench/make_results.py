@@ -121,7 +121,7 @@ RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop ru
                "trials20_uncapped": "`trials20`, and no stop on stall",
                "strict_restarts": "`strict`, and restarts after 30 stalled generations",
                "strict_uncapped": "`strict`, and no stop on stall"}
-RELIABILITY_TASKS = ("reach", "stack_approach", "stack")
+RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
                       ("-strict", ": the stop test without a margin, and more evidence", ""))
@@ -170,10 +170,14 @@ def reliability_section() -> list[str]:
         lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
                         "generations (median)", "episodes (mean, thousands)", "wall s per run (mean)", "stopped on target",
                         "worst of those"], body, [":--"] + ["---:"] * 8)
-        resumed = sum(r.get("resumed", False) for v in variants.values() for r in v["rows"])
-        if resumed:
-            lines += ["", f"{resumed} of these runs were interrupted and resumed; their wall time counts the "
-                      "resumed part only (their results are those of an uninterrupted run)."]
+        resumed = [r for v in variants.values() for r in v["rows"] if r.get("resumed", False)]
+        if resumed:  # a run resumed without its clock (seconds_before null) timed its last process only
+            part = sum(r.get("seconds_before") is None for r in resumed)
+            lines += ["", f"{len(resumed)} of these runs were interrupted and resumed (their results are those of "
+                      "an uninterrupted run); "
+                      + ("their wall time counts the resumed part only." if part == len(resumed) else
+                         f"the wall time of {part} of them counts the resumed part only." if part else
+                         "their wall time counts every part.")]
         staged = [r for key, v in variants.items() if key != "today" for r in v["rows"]]
         misses = [r for r in staged if r["success_rate"] < target and r["stop_reason"] != "target"]
         held = [r["success_rate"] for r in staged if r["stop_reason"] == "target"]
@@ -225,7 +229,46 @@ def reuse_section() -> list[str]:
                          f"{statistics.median(converged):g}" if converged else "none", rate(*pooled), pct(worst)])
     lines += table(["task", "reach FSA offered", "converge", "median generations", "pooled success", "worst seed"],
                    body, [":--", ":--", "---:", "---:", ":--", "---:"])
-    return lines + ["", "(From the `seeds-*.json` files of the sections above.)", ""]
+    lines += ["", "(From the `seeds-*.json` files of the sections above: seeds 1 to 10, the tasks' own settings.)", ""]
+    return lines + reuse_untuned()
+
+
+def reuse_untuned() -> list[str]:
+    """The reuse comparison on seeds 11 to 30, both tasks under the same variant of the reliability bench."""
+    from scipy.stats import mannwhitneyu
+
+    pairs = [(a, b) for a, b in REUSE
+             if all((RESULTS / f"reliability-{t}-strict.json").is_file() for t in (a, b))]
+    lines = []
+    for with_fsa, without in pairs:
+        files = {t: load(f"reliability-{t}-strict.json") for t in (with_fsa, without)}
+        shared = set(files[with_fsa]["variants"]) & set(files[without]["variants"])
+        for variant in sorted(shared):
+            if len({(d["target"], d["trials"], tuple(d["seeds"])) for d in files.values()}) != 1:
+                continue
+            data = files[with_fsa]
+            lines += [f"On seeds {data['seeds'][0]} to {data['seeds'][-1]} (untuned), both under `{variant}` "
+                      f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']} fresh "
+                      "scenarios:", ""]
+            body = []
+            for task in (with_fsa, without):
+                rows = files[task]["variants"][variant]["rows"]
+                rates = sorted(r["success_rate"] for r in rows)
+                pooled = sum(r["successes"] for r in rows), sum(r["trials"] for r in rows)
+                body.append([f"`{task}`", "yes" if task == with_fsa else "no",
+                             f"{files[task]['variants'][variant]['reached']} of {len(rows)}", rate(*pooled),
+                             pct(statistics.median(rates)), pct(rates[0]),
+                             f"{statistics.median(r['generations'] for r in rows):g}",
+                             f"{sum(r['evaluations'] for r in rows) / len(rows) * trials(task, files[task]['variants'][variant]['settings']) / 1000:,.0f}"])
+            lines += table(["task", "reach FSA offered", f"seeds at {pct(data['target'], 0)} or more", "pooled success",
+                            "median", "worst seed", "generations (median)", "episodes (mean, thousands)"], body,
+                           [":--", ":--", "---:", ":--", "---:", "---:", "---:", "---:"])
+            a, b = ([r["success_rate"] for r in files[t]["variants"][variant]["rows"]] for t in (with_fsa, without))
+            test = mannwhitneyu(a, b, alternative="two-sided")
+            lines += ["", f"Seed by seed, success with the reach FSA against without it: Mann-Whitney U = "
+                      f"{test.statistic:g}, two-sided p = {test.pvalue:.2g} ({len(a)} and {len(b)} runs). "
+                      f"(From `reliability-{with_fsa}-strict.json` and `reliability-{without}-strict.json`.)", ""]
+    return lines
 
 
 def odds_section() -> list[str]:

@@ -100,7 +100,7 @@ def main() -> int:
             k, n = tested[seed]["symbolic"]["successes"], tested[seed]["symbolic"]["trials"]
             rows.append({"seed": seed, "generations": summary["generations"], "evaluations": summary["evaluations"],
                          "stop_reason": summary["stop_reason"], "seconds": summary["seconds"],
-                         "resumed": summary.get("resumed", False),
+                         "resumed": summary.get("resumed", False), "seconds_before": summary.get("seconds_before"),
                          "states": summary["states"], "stop_test": summary.get("stop_test"),
                          "successes": k, "trials": n, "success_rate": k / n,
                          "success_rate_ci95": list(wilson_interval(k, n))})

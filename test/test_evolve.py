@@ -88,6 +88,7 @@ def _wait_for_generation(out: Path, at_least: int, proc: subprocess.Popen, timeo
 
 def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endless_config, reference_run) -> None:
     out = tmp_path / "run"
+    clocks = []
     for at_least, extra in ((3, ()), (20, ("--resume",))):
         proc = _start(out, endless_config, *extra)
         try:
@@ -97,9 +98,13 @@ def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endles
             proc.wait(timeout=30)
         assert proc.returncode == -signal.SIGKILL
         json.loads((out / "checkpoint.json").read_text())  # whole, never half-written
+        clocks.append(json.loads((out / "clock.json").read_text())["seconds"])
     cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
         check=True)
     assert outputs(out) == outputs(reference_run)
+    summary = json.loads((out / "summary.json").read_text())
+    assert clocks[0] < clocks[1]  # the second process went on from the first one's clock
+    assert summary["resumed"] and summary["seconds_before"] == clocks[1] < summary["seconds"]
 
 
 @pytest.mark.slow
@@ -150,8 +155,11 @@ def test_resuming_a_finished_run_changes_nothing(tmp_path) -> None:
     out = tmp_path / "run"
     cli("evolve", *SMALL, "--out", str(out), check=True)
     before = outputs(out)
+    assert json.loads((out / "summary.json").read_text())["seconds_before"] == 0
+    (out / "clock.json").unlink()  # a run directory from before runs kept a clock
     cli("evolve", *SMALL, "--out", str(out), "--resume", check=True)
     assert outputs(out) == before
+    assert json.loads((out / "summary.json").read_text())["seconds_before"] is None  # the time before: not known
 
 
 def _checkpointed_run(tmp_path: Path) -> Path:

@@ -237,22 +237,21 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         engine = Engine(task, config, seed=args.seed, executor=executor)
         state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
-        rundir.attach(engine, out, progress=True)
+        clock = rundir.attach(engine, out, progress=True)
         if args.ros:
             from fsa_evolve.ros.status import RosStatusReporter
 
             engine.reporters.append(RosStatusReporter(task=task.name, seed=args.seed,
                                                       generations=config.generations,
                                                       population=config.population, specs=task.all_skills.specs))
-        started = time.perf_counter()
         try:
             result = engine.run(state)
         except KeyboardInterrupt:
             print(f"\nfsa-evolve: interrupted; the last checkpoint is {checkpoint}. Continue with the "
                   f"same arguments and --out {out} --resume", file=sys.stderr)
             return EXIT_INTERRUPTED
-        seconds = time.perf_counter() - started
-    summary, pictures = rundir.finish(out, task, result, seconds, resumed=args.resume)
+        seconds = clock.seconds()
+    summary, pictures = rundir.finish(out, task, result, seconds, resumed=args.resume, seconds_before=clock.before)
     c = summary["confirmation"]
     low, high = c["success_rate_ci95"]
     best = out / "best.yaml"

@@ -1,4 +1,4 @@
-"""Reporters hooked into the engine: progress bar, statistics file, best FSA file, checkpoints.
+"""Reporters hooked into the engine: progress bar, statistics file, best FSA file, checkpoints, clock.
 
 Each writes only through atomic writes or appends that a resume rewrites, so a run killed
 at any point leaves files that agree with its last checkpoint.
@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -114,3 +115,28 @@ class CheckpointReporter(BaseReporter):
 
     def on_checkpoint(self, state: RunState) -> None:
         save_checkpoint(self.path, self.run, state)
+
+
+class ClockReporter(BaseReporter):
+    """Wall seconds of the run so far, in ``path`` beside each checkpoint, so that a resumed run
+    counts the time of the processes before it (to within the generation a kill interrupts)."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.before: float | None = 0.0  # seconds of earlier processes; None: not known
+        self.started = time.perf_counter()
+
+    def on_start(self, state: RunState) -> None:
+        self.started = time.perf_counter()
+        if state.generation >= 0:  # resumed: the clock of the run so far, if it kept one
+            try:
+                self.before = float(json.loads(self.path.read_text(encoding="utf-8"))["seconds"])
+            except (OSError, ValueError, KeyError, TypeError):
+                self.before = None
+
+    def seconds(self) -> float:
+        """Wall seconds since the run began (or since this process did, when the earlier time is unknown)."""
+        return (self.before or 0.0) + time.perf_counter() - self.started
+
+    def on_checkpoint(self, state: RunState) -> None:
+        write_atomic(self.path, json.dumps({"generation": state.generation, "seconds": self.seconds()}) + "\n")

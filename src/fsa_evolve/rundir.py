@@ -1,7 +1,7 @@
 """A run directory: what one evolution writes, for ``fsa-evolve evolve`` and ``fsa_evolve.api.evolve``.
 
 ``run.json`` (task, seed, full config), ``stats.jsonl`` (one line per generation),
-``checkpoint.json`` (every generation, atomically), ``best.yaml`` (the best so far, then the
+``checkpoint.json`` (every generation, atomically), ``clock.json`` (wall seconds so far), ``best.yaml`` (the best so far, then the
 confirmed champion), and at the end ``summary.json``, ``fitness.png`` and ``best.png``.
 """
 
@@ -10,12 +10,15 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.engine import Engine, RunResult
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.tasks import Task
+
+if TYPE_CHECKING:
+    from fsa_evolve.reporters import ClockReporter
 
 
 def new_run_dir(task: str, seed: int, parent: Path = Path("runs")) -> Path:
@@ -39,22 +42,27 @@ def prepare(out: Path, *, resume: bool, hint: str = "pass --resume to continue i
     return checkpoint
 
 
-def attach(engine: Engine, out: Path, *, progress: bool) -> None:
-    """The reporters that write ``out`` (and a progress bar), added to the engine's, and ``run.json``."""
-    from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ProgressReporter, \
+def attach(engine: Engine, out: Path, *, progress: bool) -> ClockReporter:
+    """The reporters that write ``out`` (and a progress bar), added to the engine's, and ``run.json``;
+    returns the run's clock."""
+    from fsa_evolve.reporters import BestFsaReporter, CheckpointReporter, ClockReporter, ProgressReporter, \
         StatisticsReporter
 
     write_atomic(out / "run.json", json.dumps(engine.identity, indent=2) + "\n")
     reporters = [ProgressReporter(engine.config.generations)] if progress else []
+    clock = ClockReporter(out / "clock.json")
     engine.reporters = [*reporters, *engine.reporters,
                         StatisticsReporter(out / "stats.jsonl"),
                         BestFsaReporter(out / "best.yaml", task=engine.task.name, seed=engine.seed),
-                        CheckpointReporter(out / "checkpoint.json", engine.identity)]
+                        CheckpointReporter(out / "checkpoint.json", engine.identity), clock]
+    return clock
 
 
-def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool
-           ) -> tuple[dict[str, Any], list[Path]]:
-    """``summary.json`` and the pictures (a note on stderr when Graphviz cannot draw)."""
+def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool,
+           seconds_before: float | None = 0.0) -> tuple[dict[str, Any], list[Path]]:
+    """``summary.json`` and the pictures (a note on stderr when Graphviz cannot draw). ``seconds``
+    is the run's wall time, ``seconds_before`` the part of it in processes before a resume (None:
+    not known, and ``seconds`` counts the last process only)."""
     from fsa_evolve.draw import render, to_dot
     from fsa_evolve.plots import plot_fitness
 
@@ -67,6 +75,7 @@ def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed:
         "task": task.name, "generations": result.generations, "evaluations": result.evaluations,
         "stop_reason": result.stop_reason, "best_fitness": result.best_fitness,
         "states": len(result.best), "confirmation": result.confirmation, "seconds": seconds, "resumed": resumed,
+        "seconds_before": seconds_before,
     }
     last = result.history[-1] if result.history else {}
     if "stop_test" in last:  # the staged stop rule's last test: how sure the run is of its FSA
