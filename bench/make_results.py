@@ -120,7 +120,8 @@ RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop ru
                "trials20_restarts": "`trials20`, and restarts after 30 stalled generations",
                "trials20_uncapped": "`trials20`, and no stop on stall",
                "strict_restarts": "`strict`, and restarts after 30 stalled generations",
-               "strict_uncapped": "`strict`, and no stop on stall"}
+               "strict_uncapped": "`strict`, and no stop on stall",
+               "strict_long": "`strict_uncapped`, with a cap of 600 generations"}
 RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),

@@ -20,6 +20,7 @@ the run must reach):
 - ``trials20``: ``strict``, with 20 scenarios per evaluation instead of the task's;
 - ``strict_restarts``: ``strict``, and a population stalled 30 generations restarts from its best;
 - ``strict_uncapped``: ``strict``, and no stop on stall;
+- ``strict_long``: ``strict_uncapped``, with a cap of 600 generations instead of the task's;
 - ``trials20_restarts``, ``trials20_uncapped``: ``trials20``, and restarts or no stop on stall.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
@@ -57,6 +58,7 @@ VARIANTS = {
     "trials20": {"target_success": None, "target_margin": 0.0, "trials": 20},
     "strict_restarts": {"target_success": None, "target_margin": 0.0, "restart_after": 30},
     "strict_uncapped": {"target_success": None, "target_margin": 0.0, "stall_generations": None},
+    "strict_long": {"target_success": None, "target_margin": 0.0, "stall_generations": None, "generations": 600},
     "trials20_restarts": {"target_success": None, "target_margin": 0.0, "trials": 20, "restart_after": 30},
     "trials20_uncapped": {"target_success": None, "target_margin": 0.0, "trials": 20, "stall_generations": None},
 }
