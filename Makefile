@@ -39,8 +39,9 @@ $(BUILD_STAMP): CMakeLists.txt package.xml setup.py $(wildcard msg/*.msg) $(wild
 	  -DPYTHON_EXECUTABLE=$(PY) -DCATKIN_ENABLE_TESTING=ON > $(ROOT)/build.log 2>&1 \
 	  || { tail -n 30 $(ROOT)/build.log; exit 1; }
 	cmake --build $(ROOT)/build -- -j2 >> $(ROOT)/build.log 2>&1 || { tail -n 30 $(ROOT)/build.log; exit 1; }
-	@echo "compiling the swarm arena's kernels (numba) ..."
-	@$(RUN) python -c "from fsa_evolve.swarm.arena import warm_kernels; warm_kernels()"
+	@echo "compiling the swarm arena's and the recurrent net's kernels (numba) ..."
+	@$(RUN) python -c "from fsa_evolve.swarm.arena import warm_kernels; warm_kernels(); \
+	  from fsa_evolve.tasks.manipulation import nn_step; nn_step((0.0,) * 40, 0.0, 0.0)"
 	@touch $@
 
 evolve: deps

@@ -57,6 +57,28 @@ def test_the_fast_network_is_the_sigmoid_network(params, x0, x1) -> None:
     np.testing.assert_allclose(m.nn_outputs(weights, np.array([x0, x1])), reference, rtol=0, atol=1e-12)
 
 
+def _python_step(values, x0, x1):
+    """The net's iterations written out in plain Python floats: the arithmetic evolution was
+    measured with, which the compiled step must repeat to the last bit."""
+    import math
+
+    w_in, c0, mat = (a.tolist() for a in m.net._split(values))
+    c = [ci + r[0] * x0 + r[1] * x1 for r, ci in zip(w_in, c0)]
+    v = [-1.0] * 5
+    for _ in range(m.NN_ITERATIONS):
+        v = [math.tanh(c[i] + mat[i][0] * v[0] + mat[i][1] * v[1] + mat[i][2] * v[2] + mat[i][3] * v[3]
+                       + mat[i][4] * v[4]) for i in range(5)]
+    return (v[3] + 1.0) / 2.0, (v[4] + 1.0) / 2.0
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=m.NN_PARAMS, max_size=m.NN_PARAMS),
+       st.floats(-1.5, 1.5), st.floats(-0.5, 1.5))
+def test_the_compiled_network_gives_the_floats_of_plain_python(params, x0, x1) -> None:
+    weights = m.SPECS["nn_move"].values(params)
+    assert m.nn_step(weights, x0, x1) == _python_step(weights, x0, x1)
+
+
 def test_the_network_reads_its_input() -> None:
     weights = np.zeros(m.NN_PARAMS)
     # One weight from input 0 to the first output unit: that output rises with the input.

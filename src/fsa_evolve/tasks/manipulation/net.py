@@ -3,7 +3,7 @@ a base motion, from evolved weights."""
 
 from __future__ import annotations
 
-import math
+from typing import Callable
 
 import numpy as np
 
@@ -24,7 +24,7 @@ NN_MOTION = 1.5  # outputs o in (0, 1) mean a motion of (2 o - 1) NN_MOTION metr
 # iteration is v <- tanh(c + M v): c = (W_in x + b) / 2 + W_h 1 / 4 and M = W_h / 4, and the
 # units' start at u = 0 is v = -1. The same net, in a third of the arithmetic.
 _HIDDEN_AND_OUT = NN_UNITS - NN_INPUTS
-assert _HIDDEN_AND_OUT == 5, "nn_step below is written out for 5 non-input units"
+assert _HIDDEN_AND_OUT == 5, "netkernel.iterate is written out for 5 non-input units"
 
 
 def _split(values: tuple[float, ...] | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -48,29 +48,29 @@ def nn_outputs(values: tuple[float, ...] | np.ndarray, inputs: np.ndarray) -> np
     return (v[..., -NN_OUTPUTS:] + 1.0) / 2.0
 
 
-_NETS: dict[tuple[float, ...], tuple[list, list, list]] = {}
+_NETS: dict[tuple[float, ...], np.ndarray] = {}
+_ITERATE: Callable[[np.ndarray, float, float], tuple[float, float]] | None = None
+
+
+def packed(values: tuple[float, ...] | np.ndarray) -> np.ndarray:
+    """``_split``'s arrays in the one array ``netkernel.iterate`` reads."""
+    w_in, c0, m = _split(values)
+    return np.concatenate([w_in.ravel(), c0, m.ravel()])
 
 
 def nn_step(values: tuple[float, ...], x0: float, x1: float) -> tuple[float, float]:
-    """``nn_outputs`` for one input, in plain floats: an FSA step calls the net once, and at
-    this size numpy's per-call overhead costs more than the arithmetic (27 against 78 us)."""
+    """``nn_outputs`` for one input: an FSA step calls the net once, and at this size numpy's
+    per-call overhead costs far more than the arithmetic, so the iterations are compiled
+    (``netkernel``, imported on the first step: a process that never steps a net never loads
+    numba)."""
+    global _ITERATE
     net = _NETS.get(values)
     if net is None:
-        w_in, c0, m = _split(values)
         if len(_NETS) > 4096:
             _NETS.clear()
-        net = _NETS[values] = (w_in.tolist(), c0.tolist(), m.tolist())
-    w_in, c0, m = net
-    c = [ci + r[0] * x0 + r[1] * x1 for r, ci in zip(w_in, c0)]
-    r0, r1, r2, r3, r4 = m
-    c_0, c_1, c_2, c_3, c_4 = c
-    v0 = v1 = v2 = v3 = v4 = -1.0
-    tanh = math.tanh
-    for _ in range(NN_ITERATIONS):
-        v0, v1, v2, v3, v4 = (
-            tanh(c_0 + r0[0] * v0 + r0[1] * v1 + r0[2] * v2 + r0[3] * v3 + r0[4] * v4),
-            tanh(c_1 + r1[0] * v0 + r1[1] * v1 + r1[2] * v2 + r1[3] * v3 + r1[4] * v4),
-            tanh(c_2 + r2[0] * v0 + r2[1] * v1 + r2[2] * v2 + r2[3] * v3 + r2[4] * v4),
-            tanh(c_3 + r3[0] * v0 + r3[1] * v1 + r3[2] * v2 + r3[3] * v3 + r3[4] * v4),
-            tanh(c_4 + r4[0] * v0 + r4[1] * v1 + r4[2] * v2 + r4[3] * v3 + r4[4] * v4))
-    return (v3 + 1.0) / 2.0, (v4 + 1.0) / 2.0
+        net = _NETS[values] = packed(values)
+    if _ITERATE is None:
+        from fsa_evolve.tasks.manipulation.netkernel import iterate
+
+        _ITERATE = iterate
+    return _ITERATE(net, float(x0), float(x1))
