@@ -33,6 +33,8 @@ def bench_episodes(episodes: int) -> dict:
     compiled = compile_fsa(fsa, task.library)
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
+    warm = make_rng(1, 0)  # one episode first, untimed: loading the compiled net is start-up, not a step
+    compiled.run(task.make_world(warm), rng=warm, budget=int(task.defaults["budget"]), record=False)
     steps = 0
     start = time.perf_counter()
     for world, rng in zip(worlds, rngs):
@@ -67,6 +69,8 @@ def bench_shipped(name: str, episodes: int) -> dict | None:
     compiled = compile_fsa(load_fsa(path, task.library.specs), task.library)
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
+    warm = make_rng(1, 0)  # one episode first, untimed: loading the compiled net is start-up, not a step
+    compiled.run(task.make_world(warm), rng=warm, budget=int(task.defaults["budget"]), record=False)
     steps = 0
     start = time.perf_counter()
     for world, rng in zip(worlds, rngs):
