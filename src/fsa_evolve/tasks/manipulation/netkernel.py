@@ -15,7 +15,7 @@ def iterate(p: np.ndarray, x0: float, x1: float) -> tuple[float, float]:
     """The net's iterations on one input, compiled. ``p`` is ``net._split``'s w_in (5 x 2), c0 (5)
     and M (5 x 5), row-major in one array. Sums run left to right as written (numba neither
     reorders nor fuses them without fastmath) and tanh is libm's, as in Python: the same floats
-    as the arithmetic written out in plain Python, at a seventh of its cost per call."""
+    as the arithmetic written out in plain Python, in a fraction of its time."""
     c_0 = p[10] + p[0] * x0 + p[1] * x1
     c_1 = p[11] + p[2] * x0 + p[3] * x1
     c_2 = p[12] + p[4] * x0 + p[5] * x1
