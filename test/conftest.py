@@ -48,6 +48,10 @@ def _marked(*, workers: bool = False) -> dict[int, str]:
     """pid -> command line of every live process (not this one, nor its multiprocessing
     helpers) carrying this process's mark; with ``workers``, the marks of its xdist workers too."""
     found, token = {}, f"{MARK}={os.environ[MARK]}".encode()
+    # psutil caches a Process per pid between calls, and skips (for that call) one whose pid
+    # has since been reused: with many short processes the pids wrap around, and a process
+    # started since the last call could go unseen. Fresh objects every time.
+    psutil.process_iter.cache_clear()
     for proc in psutil.process_iter(["pid", "ppid", "cmdline"]):
         if proc.pid == os.getpid():
             continue

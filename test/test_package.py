@@ -188,6 +188,41 @@ def test_a_process_a_test_leaves_alive_fails_the_run_and_is_named(tmp_path, work
     assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE
 
 
+NS_LAST_PID = Path("/proc/sys/kernel/ns_last_pid")
+
+
+@pytest.mark.skipif(not os.access(NS_LAST_PID, os.W_OK), reason="choosing the next pid needs root")
+def test_a_process_started_under_a_reused_pid_is_still_seen_by_the_leak_check() -> None:
+    """pids wrap around on a busy machine: a process that gets the pid of one the check saw
+    before (forced here through ns_last_pid) must not hide behind the old one's record."""
+    from conftest import _marked
+
+    found = 0
+    for _ in range(10):
+        old = subprocess.Popen(["sleep", "600"])
+        assert old.pid in _marked()
+        old.kill()
+        old.wait()
+        new = None
+        for _ in range(50):  # another process may take the pid first: try again
+            NS_LAST_PID.write_text(str(old.pid - 1))
+            new = subprocess.Popen(["sleep", "600"])
+            if new.pid == old.pid:
+                break
+            new.kill()
+            new.wait()
+            new = None
+        if new is None:
+            continue
+        try:
+            assert new.pid in _marked()
+            found += 1
+        finally:
+            new.kill()
+            new.wait()
+    assert found >= 5  # the pid was reused, and the check saw the new process, most of the time or more
+
+
 def test_one_default_task_everywhere() -> None:
     from fsa_evolve.tasks import DEFAULT_TASK
 
