@@ -155,7 +155,7 @@ def reliability_section() -> list[str]:
         data = load(name)
         target, variants = data["target"], data["variants"]
         note = note if any(k != "today" for k in variants) else ""
-        lines += [f"### `{task}`{heading}", "", f"The target: {pct(target, 0)} success on {data['trials']} fresh "
+        lines += [f"### `{task}`{heading}", "", f"The target: {pct(target, 0)} success on {data['trials']:,} fresh "
                   f"scenarios.{' ' + note if note else ''}", ""]
         body = []
         for key, v in variants.items():
@@ -249,7 +249,7 @@ def reuse_untuned() -> list[str]:
                 continue
             data = files[with_fsa]
             lines += [f"On seeds {data['seeds'][0]} to {data['seeds'][-1]} (untuned), both under `{variant}` "
-                      f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']} fresh "
+                      f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']:,} fresh "
                       "scenarios:", ""]
             body = []
             for task in (with_fsa, without):
