@@ -243,11 +243,10 @@ def reuse_untuned() -> list[str]:
     lines = []
     for with_fsa, without in pairs:
         files = {t: load(f"reliability-{t}-strict.json") for t in (with_fsa, without)}
-        shared = set(files[with_fsa]["variants"]) & set(files[without]["variants"])
-        for variant in sorted(shared):
-            if len({(d["target"], d["trials"], tuple(d["seeds"])) for d in files.values()}) != 1:
-                continue
-            data = files[with_fsa]
+        if len({(d["target"], d["trials"], tuple(d["seeds"])) for d in files.values()}) != 1:
+            continue  # not the same seeds, target and re-tests: no comparison
+        data = files[with_fsa]
+        for variant in sorted(set(data["variants"]) & set(files[without]["variants"])):
             lines += [f"On seeds {data['seeds'][0]} to {data['seeds'][-1]} (untuned), both under `{variant}` "
                       f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']:,} fresh "
                       "scenarios:", ""]

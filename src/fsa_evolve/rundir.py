@@ -1,8 +1,9 @@
 """A run directory: what one evolution writes, for ``fsa-evolve evolve`` and ``fsa_evolve.api.evolve``.
 
 ``run.json`` (task, seed, full config), ``stats.jsonl`` (one line per generation),
-``checkpoint.json`` (every generation, atomically), ``clock.json`` (wall seconds so far), ``best.yaml`` (the best so far, then the
-confirmed champion), and at the end ``summary.json``, ``fitness.png`` and ``best.png``.
+``checkpoint.json`` (every generation, atomically), ``clock.json`` (wall seconds so far),
+``best.yaml`` (the best so far, then the confirmed champion), and at the end ``summary.json``,
+``fitness.png`` and ``best.png``.
 """
 
 from __future__ import annotations
