@@ -121,11 +121,13 @@ RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop ru
                "trials20_uncapped": "`trials20`, and no stop on stall",
                "strict_restarts": "`strict`, and restarts after 30 stalled generations",
                "strict_uncapped": "`strict`, and no stop on stall",
-               "strict_long": "`strict_uncapped`, with a cap of 600 generations"}
+               "strict_long": "`strict_uncapped`, with a cap of 600 generations",
+               "resample_long": "`resample`, no stop on stall and a cap of 600 generations"}
 RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
-                      ("-strict", ": the stop test without a margin, and more evidence", ""))
+                      ("-strict", ": the stop test without a margin, and more evidence", ""),
+                      ("-resample", ": elites that keep their trials, 600 generations", ""))
 
 
 def trials(task: str, settings: dict) -> int:

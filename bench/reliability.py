@@ -21,6 +21,7 @@ the run must reach):
 - ``strict_restarts``: ``strict``, and a population stalled 30 generations restarts from its best;
 - ``strict_uncapped``: ``strict``, and no stop on stall;
 - ``strict_long``: ``strict_uncapped``, with a cap of 600 generations instead of the task's;
+- ``resample_long``: ``resample``, no stop on stall and a cap of 600 generations;
 - ``trials20_restarts``, ``trials20_uncapped``: ``trials20``, and restarts or no stop on stall.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
@@ -59,6 +60,8 @@ VARIANTS = {
     "strict_restarts": {"target_success": None, "target_margin": 0.0, "restart_after": 30},
     "strict_uncapped": {"target_success": None, "target_margin": 0.0, "stall_generations": None},
     "strict_long": {"target_success": None, "target_margin": 0.0, "stall_generations": None, "generations": 600},
+    "resample_long": {"target_success": None, "target_margin": 0.0, "resample": True, "stall_generations": None,
+                      "generations": 600},
     "trials20_restarts": {"target_success": None, "target_margin": 0.0, "trials": 20, "restart_after": 30},
     "trials20_uncapped": {"target_success": None, "target_margin": 0.0, "trials": 20, "stall_generations": None},
 }
