@@ -217,6 +217,32 @@ def reliability_section() -> list[str]:
     return lines
 
 
+def budgets_section() -> list[str]:
+    """The best FSAs of reliability results re-tested with more steps (bench/budgets.py)."""
+    present = sorted(RESULTS.glob("budgets-*.json"))
+    if not present:
+        return []
+    files = [load(path.name) for path in present]
+    own = sorted({d["own_budget"] for d in files})
+    lines = ["### More steps per episode", "",
+             f"The best FSAs above, re-tested on the same fresh scenarios with more steps per episode than the "
+             f"{' or '.join(map(str, own))} they evolved with (`python bench/budgets.py NAME`):", ""]
+    body = []
+    for d in files:
+        for variant, v in d["variants"].items():
+            for budget in d["budgets"]:
+                k = [r["successes"][str(budget)] for r in v["rows"]]
+                rates = [x / d["trials"] for x in k]
+                body.append([f"`{d['task']}`", variant, f"{budget}{' (its own)' if budget == d['own_budget'] else ''}",
+                             f"{sum(x >= d['target'] for x in rates)} of {len(rates)}", pct(statistics.median(rates)),
+                             pct(min(rates)), rate(sum(k), d["trials"] * len(k))])
+    lines += table(["task", "variant", "steps", f"seeds at {pct(files[0]['target'], 0)} or more", "median success",
+                    "worst seed", "pooled success"], body, [":--", ":--", "---:", "---:", "---:", "---:", ":--"])
+    for path, d in zip(present, files):
+        lines += ["", source(path.name, d)]
+    return lines + [""]
+
+
 def reuse_section() -> list[str]:
     lines = ["## Reuse", "",
              "The same scenarios with and without the evolved reach FSA among the skills:", ""]
@@ -425,7 +451,7 @@ def results_md() -> str:
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += reliability_section() + reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
+    lines += reliability_section() + budgets_section() + reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
     return "\n".join(lines).rstrip() + "\n"
 
 
