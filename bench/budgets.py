@@ -26,6 +26,11 @@ from fsa_evolve.tasks import get_task
 REPORT_SEED = 1  # the scenarios of ``fsa-evolve report``, which bench/reliability.py re-tests on
 
 
+def error(message: str) -> int:
+    print(f"budgets: error: {message}", file=sys.stderr)
+    return 2
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="+", help="NAME of bench/results/reliability-NAME.json")
@@ -35,6 +40,8 @@ def main() -> int:
     args = parser.parse_args()
     for name in args.names:
         source = RESULTS / f"reliability-{name}.json"
+        if not source.is_file():
+            return error(f"{source}: no such result file (bench/reliability.py T --name {name} writes it)")
         data = json.loads(source.read_text())
         task = data["task"]
         own = make_config(get_task(task).defaults, source=task).budget
@@ -45,15 +52,16 @@ def main() -> int:
             rows = []
             for row in v["rows"]:
                 best = Path(args.runs) / f"{task}-{variant}" / f"s{row['seed']}" / "best.yaml"
+                if not best.is_file():
+                    return error(f"{best}: no such file (--runs: where bench/reliability.py kept the runs)")
                 successes = {}
                 for budget in budgets:
                     tested = api.evaluate(task, best, trials=data["trials"], seed=REPORT_SEED, budget=budget,
                                           workers=args.workers)
                     successes[str(budget)] = tested["successes"]
                 if successes[str(own)] != row["successes"]:
-                    print(f"budgets: error: {best}: {successes[str(own)]} successes in {own} steps, "
-                          f"{source.name} records {row['successes']}", file=sys.stderr)
-                    return 2
+                    return error(f"{best}: {successes[str(own)]} successes in {own} steps, {source.name} "
+                                 f"records {row['successes']}")
                 rows.append({"seed": row["seed"], "successes": successes})
                 print(f"{name} {variant} s{row['seed']}: " + ", ".join(f"{b} steps {successes[str(b)]}"
                                                                        for b in budgets), flush=True)

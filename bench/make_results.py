@@ -190,7 +190,8 @@ def reliability_section() -> list[str]:
             today = [r["success_rate"] for r in variants.get("today", {"rows": []})["rows"]
                      if r["stop_reason"] == "target"]
             lines += ["", f"Under the staged rule's variants {len(held)} runs stopped on the target: {at} of them "
-                      f"reached it on the fresh scenarios, {near} more {'was' if near == 1 else 'were'} within 2 points of it and "
+                      f"reached it on the fresh scenarios, {near} more {'was' if near == 1 else 'were'} within 2 points "
+                      f"of it and "
                       f"{len(held) - at - near} below (the worst {pct(min(held))})"
                       + (f"; today's rule stopped {len(today)} runs, {sum(h < target for h in today)} of them "
                          f"short of the target (the worst {pct(min(today))})" if today else "")
@@ -293,8 +294,8 @@ def reuse_untuned() -> list[str]:
                            [":--", ":--", "---:", ":--", "---:", "---:", "---:", "---:"])
             a, b = ([r["success_rate"] for r in files[t]["variants"][variant]["rows"]] for t in (with_fsa, without))
             test = mannwhitneyu(a, b, alternative="two-sided")
-            lines += ["", f"Seed by seed, success with the reach FSA against without it: Mann-Whitney U (of the runs with it) = "
-                      f"{test.statistic:g}, two-sided p = {test.pvalue:.2g} ({len(a)} and {len(b)} runs). "
+            lines += ["", "Seed by seed, success with the reach FSA against without it: Mann-Whitney U (of the runs "
+                      f"with it) = {test.statistic:g}, two-sided p = {test.pvalue:.2g} ({len(a)} and {len(b)} runs). "
                       f"(From `reliability-{with_fsa}-strict.json` and `reliability-{without}-strict.json`.)", ""]
     return lines
 
@@ -451,7 +452,8 @@ def results_md() -> str:
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += reliability_section() + budgets_section() + reuse_section() + odds_section() + ros_section() + swarm_section() + upload_section()
+    lines += (reliability_section() + budgets_section() + reuse_section() + odds_section() + ros_section()
+              + swarm_section() + upload_section())
     return "\n".join(lines).rstrip() + "\n"
 
 
