@@ -303,7 +303,8 @@ def reuse_untuned() -> list[str]:
 def odds_section() -> list[str]:
     name = "drake_odds.json"
     data = load(name)
-    lines = ["## The shipped FSAs in Drake", "",
+    lines = ["## FSAs of the uncalibrated world in the episodic Drake world", "",
+             "Measured on the FSAs shipped before the calibrated world. "
              "`fsa-evolve validate` runs every trial twice on the same scenario: in the symbolic world and "
              "with Drake-backed skills. With `--odds symbolic` (the default) Drake's push, grasp and place "
              "first draw the symbolic world's odds (0.9, 0.6, 0.8), as evolution saw them, so a Drake "
@@ -323,6 +324,66 @@ def odds_section() -> list[str]:
     lines += table(["FSA", "scenarios", "symbolic", "Drake, `--odds symbolic`", "Drake, `--odds none`", "wall s"],
                    body, [":--", "---:", ":--", ":--", ":--", "---:"])
     return lines + ["", source(name, data), ""]
+
+
+CALIBRATIONS = ("reach", "stack")  # config/calibration/<name>.yaml
+CELLS = {"success_met": "succeeds, checks met", "success_off_aim": "succeeds, every check but the aim met",
+         "success_short": "succeeds, the path not in the map but the object nearer than its reach",
+         "success_unmet": "succeeds, other checks not met (beyond or beside the map's reach)",
+         "success_retry": "succeeds on a retry, nothing moved since the failure",
+         "topple": "knocks its object over, given a failure", "let_go": "opens the hand, given a failure",
+         "topple_top": "the object put down falls over, given a let-go",
+         "topple_bottom": "the object below falls over, given a let-go"}
+
+
+def calibration_section() -> list[str]:
+    """The shipped calibration files (config/calibration/): their odds and their held-out check."""
+    from fsa_evolve.calibration import load_calibration
+
+    lines = ["## The calibrated symbolic world", "",
+             "`fsa-evolve calibrate` stands the robot at random spots before the task's first object and runs "
+             "push (a random distance), or grasp and then place, through the robot's own skills in the continuous "
+             "Drake world; each attempt is counted by whether the symbolic world's checks held on that state "
+             "(aim within 2 cm, the path in the reachability map, an upright object, a support that holds it); "
+             "a first attempt that fails and leaves its object standing is tried again after a look. "
+             "Odds are successes of attempts with their 95 % Wilson intervals; a push's by distance.", ""]
+    held_rows = []
+    for name in CALIBRATIONS:
+        path = ROOT / "config" / "calibration" / f"{name}.yaml"
+        cal = load_calibration(path)
+        prov = cal.provenance
+        body = []
+        for skill in ("push", "grasp", "place"):
+            if not cal.calibrated(skill):
+                continue
+            rows = getattr(cal, skill)
+            for cell, value in rows.items():
+                if skill == "push" and not any(r.trials for r in value):
+                    body.append([skill, CELLS[cell], "no attempts"])
+                elif skill == "push":
+                    edges = cal.distance_bins
+                    for k, r in enumerate(value):
+                        body.append([skill, f"{CELLS[cell]}, {100 * edges[k]:.1f} to {100 * edges[k + 1]:.1f} cm",
+                                     rate(r.successes, r.trials) if r.trials else "no attempts"])
+                else:
+                    body.append([skill, CELLS[cell], rate(value.successes, value.trials) if value.trials
+                                 else "no attempts"])
+        lines += [f"`config/calibration/{name}.yaml` (task `{cal.task}`; {', '.join(f'{n} {s} samples' for s, n in prov['samples'].items())}, "
+                  f"{prov['wall_seconds']:.0f} s on {prov['workers']} workers):", ""]
+        lines += table(["skill", "odd", "measured"], body, [":--", ":--", ":--"])
+        lines += ["", f"*`{prov['command']}`, {prov['date']}, {prov['machine']}.*", ""]
+        held = prov["held_out"]
+        for skill in ("push", "grasp", "place"):
+            if skill in held:
+                row = held[skill]
+                ph = row["physics"]
+                held_rows.append([f"`{name}`", skill, rate(ph["successes"], ph["trials"]), pct(row["symbolic"]),
+                                  f"{pct(row['calibration_ci95'][0])} to {pct(row['calibration_ci95'][1])}"])
+    lines += ["Held out: states from sample numbers no calibration draws, each attempt in physics and, from the same "
+              "state and estimate, 100 times in the calibrated symbolic world:", ""]
+    lines += table(["calibration", "skill", "physics", "calibrated symbolic world", "the calibration's interval"],
+                   held_rows, [":--", ":--", ":--", "---:", ":--"])
+    return lines + [""]
 
 
 ROS_TASKS = ("reach", "stack_approach")
@@ -355,7 +416,9 @@ def why(d: dict[str, Any], trial: dict[str, Any]) -> str:
 
 
 def ros_section() -> list[str]:
-    lines = ["## The shipped FSAs through ROS", "",
+    lines = ["## FSAs of the uncalibrated world through ROS", "",
+             "Measured on the FSAs shipped before the calibrated world, against the per-skill (episodic) "
+             "in-process world, then the default. "
              "`fsa-evolve validate --backend ros --compare drake`: the executive runs the FSA through ROS, its "
              "skills driving the simulated PR2 (`drake_robot.py`) through the robot's interfaces only and "
              "deciding outcomes from what the robot reports; the simulated robot's referee and the task's "
@@ -384,6 +447,61 @@ def ros_section() -> list[str]:
     lines.append("")
     for task in ROS_TASKS:
         lines += [source(f"ros-{task}.json", load(f"ros-{task}.json")), ""]
+    return lines
+
+
+def worlds_why(t: dict[str, Any]) -> str:
+    """What the robot's account says of a trial on which the worlds disagree: the first cue that fits."""
+    text = " | ".join(t["ros_events"])
+    referee = t["ros_referee"] or {}
+    if any(f"tilted {a} degrees" in text for a in range(31, 181)) or referee.get("toppled"):
+        return "an object tipped over"
+    if referee.get("fallen"):
+        return "an object fell off the table"
+    if "0.0 cm lifted" in text:
+        return "a grasp lifted nothing"
+    if "is not on" in text:
+        return "a place missed"
+    if "moved" in text and not t["ros"]:
+        return "a push moved its object less than 5 cm"
+    if t["ros_outcome"] == "timeout":
+        return "the FSA ran out of steps"
+    return "the robot's account names no failure" if t["ros"] else "the last skill failed"
+
+
+def worlds_section() -> list[str]:
+    lines = ["## The shipped FSAs in three worlds", "",
+             "`python bench/three_worlds.py --fsa FSA`: the same scenarios (drawn with a seed no run tuned on) "
+             "in the calibrated symbolic world, in the continuous Drake world in-process (one simulation per "
+             "trial, the robot's own skills driving it) and through ROS on the simulated PR2 "
+             "(`drake_robot.py`, the executive and the skill servers). Pairs are compared trial by trial with "
+             "the exact two-sided McNemar test (the trials one world wins and the other loses).", ""]
+    body, split = [], []
+    for task in ROS_TASKS:
+        name = f"worlds-{task}.json"
+        data = load(name)
+        w = data["worlds"]
+        cells = [rate(w[k]["successes"], w[k]["trials"]) for k in ("symbolic", "drake", "ros")]
+        pairs = [f"{row['points']:+.1f} points, p = {row['p']:.2f}" for row in data["pairs"].values()]
+        body.append([f"`{data['fsa']}`", str(data["trials"]), *cells, *pairs])
+        split += [[f"`{task}`", str(t["trial"]), *("yes" if t[k] else "no" for k in ("symbolic", "drake", "ros")),
+                   worlds_why(t)] for t in data["disagreeing_trials"]]
+    pair_names = [p.replace("-", " − ").replace("drake", "Drake").replace("ros", "ROS")
+                  for p in load(f"worlds-{ROS_TASKS[0]}.json")["pairs"]]
+    lines += table(["FSA", "scenarios", "symbolic", "Drake in-process", "through ROS", *pair_names], body,
+                   [":--", "---:", ":--", ":--", ":--", ":--", ":--", ":--"])
+    lines += ["", "The trials on which any two worlds disagree, with what the robot's account (the skill server's "
+                  "last events and the referee) says:", ""]
+    lines += table(["task", "trial", "symbolic", "Drake", "ROS", "the robot's account"], split,
+                   [":--", "---:", ":--", ":--", ":--", ":--"])
+    only_ros = {task: sum(t["ros"] and not t["drake"] for t in load(f"worlds-{task}.json")["disagreeing_trials"])
+                for task in ROS_TASKS}
+    lines += ["", "Where ROS succeeded and in-process Drake did not (" + ", ".join(
+        f"`{task}`: {n}" for task, n in only_ros.items()) + "), the robot's account names no failure. The two run the same simulated robot and skills, so these trials "
+        "are a difference between them beyond the transport that is not explained yet."]
+    lines.append("")
+    for task in ROS_TASKS:
+        lines += [source(f"worlds-{task}.json", load(f"worlds-{task}.json")), ""]
     return lines
 
 
@@ -446,13 +564,15 @@ def results_md() -> str:
              "edit. Each table names its file, the command that made it, the commit and the machine. "
              "Success rates carry 95 % Wilson intervals.", "",
              "## Evolution, seed by seed", "",
+             "The sections down to the calibrated world's were measured in the uncalibrated symbolic world "
+             "(the config's constants), before `reach` and the stack tasks loaded their calibration files. "
              "Each task evolved with seeds 1 to 10 (`grasp`: 1 to 6) at its default settings "
              "(`config/<task>.yaml`), each best FSA then re-tested on fresh scenarios from a random stream "
              "that evolution never draws from (`fsa-evolve report`, seed 1). Runs went two at a time on the two cores, beside other work, so "
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += (reliability_section() + budgets_section() + reuse_section() + odds_section() + ros_section()
+    lines += (reliability_section() + budgets_section() + reuse_section() + calibration_section() + worlds_section() + odds_section() + ros_section()
               + swarm_section() + upload_section())
     return "\n".join(lines).rstrip() + "\n"
 
@@ -535,6 +655,27 @@ def performance_md() -> str:
                   "for a path takes seconds."]
     lines += ["", source("drake.json", drake), "", source("drake_odds.json", odds), "",
               source("validate-reach-395.json", val), ""]
+    lines += ["## Calibration and validation in the continuous world", "",
+              "`fsa-evolve calibrate` on 2 workers (the held-out check after it included), and the in-process "
+              "half of `bench/three_worlds.py` (`fsa-evolve validate`, continuous world, 2 workers):", ""]
+    from fsa_evolve.calibration import load_calibration
+
+    body = []
+    for name in CALIBRATIONS:
+        prov = load_calibration(ROOT / "config" / "calibration" / f"{name}.yaml").provenance
+        samples = sum(prov["samples"].values())
+        held = prov["held_out"]
+        body.append([f"`fsa-evolve calibrate --task {name if name == 'reach' else 'stack_approach'}`",
+                     f"{samples} samples + {sum(held['samples'].values())} held out",
+                     f"{prov['wall_seconds'] + held['wall_seconds']:.0f}",
+                     f"{prov['wall_seconds'] / samples:.2f}"])
+    for task in ROS_TASKS:
+        data = load(f"worlds-{task}.json")
+        drake = data["wall_seconds"]["drake"]
+        body.append([f"validate `{data['fsa']}` in-process", f"{data['trials']} scenarios", f"{drake:.0f}",
+                     f"{drake / data['trials']:.2f} per scenario"])
+    lines += table(["what", "size", "wall s", "wall s per sample"], body, [":--", ":--", "---:", "---:"])
+    lines += ["", *(f"*`config/calibration/{name}.yaml`: see its provenance.*" for name in CALIBRATIONS), ""]
     lines += ["## Through ROS", "", "`python bench/bench_ros.py`: a trial of the shipped FSAs through ROS on the "
               "simulated PR2 (2 robot loops, `--rate 4`) against the same trial in-process; the time in the "
               "skills, from the skill server's accounts: planning (IK in the skill server) and waiting on the "
@@ -602,14 +743,14 @@ DOCUMENTS = {"results.md": results_md, "performance.md": performance_md}
 
 
 def readme_ros_line() -> str:
-    """The README's figures of validation through ROS (``--check`` finds them there)."""
+    """The README's figures of the shipped FSAs in the three worlds (``--check`` finds them there)."""
     parts = []
     for task in ROS_TASKS:
-        data = load(f"ros-{task}.json")
-        n = data["trials"]
-        parts.append(f"`{task}` {rate(data['successes'], n)} through ROS, {rate(data['drake_successes'], n)} "
-                     "in-process")
-    return "On the simulated PR2 (seed 1): " + "; ".join(parts) + "."
+        data = load(f"worlds-{task}.json")
+        w = data["worlds"]
+        parts.append(f"`{task}` {pct(w['ros']['rate'])} through ROS, {pct(w['drake']['rate'])} in-process, "
+                     f"{pct(w['symbolic']['rate'])} symbolic")
+    return f"On {data['trials']} scenarios (seed {data['seed']}): " + "; ".join(parts) + "."
 
 
 def main() -> int:

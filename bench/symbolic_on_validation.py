@@ -17,7 +17,6 @@ from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.runtime import compile_fsa
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.tasks import get_task
-from fsa_evolve.tasks.manipulation import SymbolicWorld
 
 
 def judge(fsa_path: str, report_path: str) -> dict:
@@ -30,7 +29,7 @@ def judge(fsa_path: str, report_path: str) -> dict:
     now = {}
     for k in sorted(drake):
         scenario = make.make_scenario(make_rng(report["seed"], Stream.VALIDATE, k, 0))
-        world = SymbolicWorld(scenario, make.config, make.rmap)
+        world = make.symbolic(scenario)
         episode = compiled.run(world, rng=make_rng(report["seed"], Stream.VALIDATE, k, 1), budget=report["budget"])
         now[k] = bool(task.score(world, episode)[1])
     return {"fsa": fsa_path, "trials": len(now), "symbolic_now": sum(now.values()),

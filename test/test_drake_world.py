@@ -116,11 +116,18 @@ def test_validation_reports_both_backends_and_is_the_same_for_the_same_seed(tmp_
     assert serial["trials"] == 3 and 0 <= serial["successes"] <= 3
     assert serial["successes"] == sum(t["drake"] for t in serial["per_trial"])
     assert len({tuple(t["robot"]) for t in serial["per_trial"]}) == 3  # three different scenarios
-    # physics alone: the symbolic column is the same run, only Drake's skills skip the coin
-    alone = _report(cli(*args, "--odds", "none", timeout=600))
-    assert serial["odds"] == "symbolic" and alone["odds"] == "none"
-    assert {k: v for k, v in alone.items() if k.startswith("symbolic_")} == \
-        {k: v for k, v in serial.items() if k.startswith("symbolic_")}
+    assert serial["world"] == "continuous" and "odds" not in serial
+    # the episodic world, with and without the coin: the symbolic column is the same run
+    coin = _report(cli(*args, "--world", "episodic", timeout=600))
+    alone = _report(cli(*args, "--world", "episodic", "--odds", "none", timeout=600))
+    assert coin["odds"] == "symbolic" and alone["odds"] == "none" and alone["world"] == "episodic"
+    symbolic = {k: v for k, v in serial.items() if k.startswith("symbolic_")}
+    assert {k: v for k, v in alone.items() if k.startswith("symbolic_")} == symbolic
+    assert {k: v for k, v in coin.items() if k.startswith("symbolic_")} == symbolic
+
+
+def test_odds_belong_to_the_episodic_world_alone() -> None:
+    assert_one_line_error(cli("validate", str(REACH_FSA), "--odds", "none"), "--odds: only with --world episodic")
 
 
 def test_validate_records_pictures(tmp_path: Path) -> None:

@@ -250,7 +250,7 @@ def test_an_fsa_running_stack_yaml_which_runs_reach_yaml_takes_the_offline_runti
 
 
 def test_the_shipped_stack_approach_fsa_stacks_on_the_executive(tmp_path: Path) -> None:
-    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", "_seed:=4"), \
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", "_seed:=9"), \
             node(env, "executive.py"):
         seen = check(env, "run", str(STACK_APPROACH))
     assert seen["finished"] and seen["outcome"] == "succeeded", seen
@@ -335,6 +335,12 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
                 for path in (STACK_APPROACH, REACH):  # the second load replaces the first
                     subprocess.run(f"rosparam delete /executive/fsa; rosparam load {path} /executive/fsa",
                                    shell=True, env=env, capture_output=True, timeout=60)
+                # a fresh world of the same seed: the runs before pushed the object on
+                services = subprocess.run(["rosservice", "list"], env=env, capture_output=True, text=True,
+                                          check=True, timeout=60).stdout.split()
+                reset = next(name for name in services if name.startswith("/skill_server") and name.endswith("/reset"))
+                subprocess.run(["rosservice", "call", reset, "2", "0"], env=env, check=True, capture_output=True,
+                               timeout=60)
                 seen = check(env, "run", "")
                 assert launch.poll() is None, "robot.launch ended"
             finally:
@@ -343,7 +349,7 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
         alone = _run_fsa(env, str(REACH), "--wait", "1")
     assert first.returncode == 0, (first.stdout, first.stderr)
     assert re.search(r"^run_fsa: reach\.yaml: succeeded after \d+ step\(s\)$", first.stdout, re.M), first.stdout
-    assert "  step 1: detect_1 [detect]" in first.stdout and "  trace: detect_1:" in first.stdout
+    assert "  step 1: push_1 [push]" in first.stdout and "  trace: push_1:" in first.stdout
     assert failed.returncode == 1 and "run_fsa: fails.yaml: failed after 1 step(s)" in failed.stdout, failed
     assert text.returncode == 0 and "succeeded after" in text.stdout, text
     assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen

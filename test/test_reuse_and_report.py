@@ -137,20 +137,24 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
     if name == "reach":  # the lines the README shows of make evolve
-        assert "evolved an FSA for task 'reach': 55 generations (stopped: target), 5500 evaluations," in done.stdout
-        assert "confirmed on 100 fresh scenarios: 100% success (95 % CI 96% to 100%), 3 states" in done.stdout
+        assert "evolved an FSA for task 'reach': 178 generations (stopped: target), 17800 evaluations," in done.stdout
+        assert "confirmed on 100 fresh scenarios: 97% success (95 % CI 92% to 99%), 3 states" in done.stdout
 
 
-def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks() -> None:
+def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_says() -> None:
+    """Evolved in the uncalibrated world: its provenance holds what it does in the calibrated one."""
+    import yaml
+
+    path = ROOT / "config" / "fsa" / "stack.yaml"
     stack = get_task("stack")
-    fsa = load_fsa(ROOT / "config" / "fsa" / "stack.yaml", stack.library.specs)
+    fsa = load_fsa(path, stack.library.specs)
     assert "fsa:reach.yaml" in fsa.skills_used
     compiled = compile_fsa(fsa, stack.library)
     wins = 0
     for k in range(100):
         world = stack.make_world(make_rng(11, k))
         wins += stack.score(world, compiled.run(world, rng=make_rng(11, k, 1), budget=40))[1]
-    assert wins >= 85
+    assert wins == round(100 * yaml.safe_load(path.read_text())["provenance"]["calibrated_success_100"])
 
 
 def test_a_perfect_or_null_score_has_its_interval_end_at_the_rate_and_plots(tmp_path: Path) -> None:

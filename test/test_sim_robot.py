@@ -217,14 +217,15 @@ def test_validate_through_ros_runs_the_shipped_fsa_on_the_simulated_robot(tmp_pa
                "--workers", str(workers), "--compare", "drake", "--json", cwd=tmp_path, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     report = json.loads(done.stdout)
+    start = yaml.safe_load((ROOT / "config" / "fsa" / f"{fsa}.yaml").read_text())["start"]
     assert report["backend"] == "ros" and report["trials"] == 2 and report["workers"] == workers
     assert [t["trial"] for t in report["per_trial"]] == [0, 1]
     for trial in report["per_trial"]:
-        assert trial["trace"] and trial["trace"][0].startswith("detect_1:"), trial
+        assert trial["trace"] and trial["trace"][0].startswith(f"{start}:"), trial
         assert trial["referee"]["trial"] == trial["trial"] and not trial["referee"]["moving"]
         assert any(" took " in e for e in trial["events"])
     assert report["per_trial"][0]["success"], report["per_trial"][0]  # trial 0 of seed 1 succeeds on both
-    assert report["drake_odds"] == "none"
+    assert report["drake_world"] == "continuous"
     assert abs(report["successes"] - report["drake_successes"]) <= len(report["disagreements"])
     for d in report["disagreements"]:
         assert d["ros"] != d["drake"] and d["ros_trace"] and d["drake_trace"], d

@@ -55,7 +55,7 @@ def test_steps_that_come_before_their_structure_join_the_run_and_stale_status_do
     view.status(state="", skill="", step=2, elapsed=1.0, running=False, outcome="succeeded", stamp=11.3)
     assert view.run["outcome"] == "succeeded" and not view.run["running"]
     view.start_run("reach.yaml", FSA, SPECS, stamp=20.0)  # the next run starts clean
-    assert view.run["steps"] == [] and view.run["number"] == 2 and view.run["current"] == "detect_1"
+    assert view.run["steps"] == [] and view.run["number"] == 2 and view.run["current"] == FSA.start
 
 
 def test_each_state_is_drawn_with_its_id_and_its_parameters_in_units() -> None:
@@ -247,10 +247,10 @@ def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_p
             wait_for(lambda: page.find_element("id", "run-number").text == str(number)
                      and page.find_element("id", "run-outcome").text == "aborted", 30, f"run {number} aborted")
             assert page.find_element("id", "run-reason").text == \
-                "skill 'detect' did not finish within 0.5 s (its server may have died)"
+                f"skill '{FSA[FSA.start].skill}' did not finish within 0.5 s (its server may have died)"
             assert page.find_elements("css selector", "#steps li") == []
             # the highlight stays where the run stopped: it ended in no outcome of the FSA's own
-            assert page.find_element("css selector", "#fsa g.state.current").get_attribute("id") == "state:detect_1"
+            assert page.find_element("css selector", "#fsa g.state.current").get_attribute("id") == f"state:{FSA.start}"
 
 
 @pytest.mark.ros

@@ -1,5 +1,5 @@
-"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, report, reachability,
-and the swarm's swarm, swarm-offline and phenome (in ``fsa_evolve.swarm.cli``).
+"""The ``fsa-evolve`` command line: evolve, evaluate, show, tasks, validate, calibrate, report,
+reachability, and the swarm's swarm, swarm-offline and phenome (in ``fsa_evolve.swarm.cli``).
 
 Every bad argument or file, and every file that cannot be read or written, ends in one line
 on stderr and exit status 2; Ctrl-C ends an evolution with status 130 and its last
@@ -120,23 +120,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     sub.add_parser("tasks", help="list the tasks and their skills")
 
-    p = sub.add_parser("validate", help="run an FSA with Drake-backed skills beside the symbolic simulator")
+    p = sub.add_parser("validate", help="run an FSA in a Drake simulation of the PR2 beside the symbolic simulator")
     p.add_argument("fsa", help="FSA parameter file (YAML)")
     p.add_argument("--task", help="task; default the file's own")
     p.add_argument("--trials", type=_positive, default=20, help="scenarios; default 20")
     p.add_argument("--seed", type=_seed, default=1, help="seed of the scenarios; default 1")
     p.add_argument("--budget", type=_positive, help="steps per episode; default the task's")
+    p.add_argument("--world", choices=("continuous", "episodic"), default=None,
+                   help="continuous (default): each trial is one simulation of the PR2, the robot's skills "
+                        "driving it as through ROS, whatever a skill does to the objects stays for the next; "
+                        "episodic: each push, grasp and place a fresh scene with every object standing upright "
+                        "where it was (leaves out knocked-over objects, the arm's pose between skills and the "
+                        "robot's own judging of a push)")
     p.add_argument("--odds", choices=("symbolic", "none"), default=None,
-                   help="symbolic (default): Drake's push, grasp and place first draw the symbolic world's "
-                        "odds (0.9, 0.6, 0.8), as evolution saw them; none: physics alone decides")
+                   help="with --world episodic: symbolic (default): push, grasp and place first draw the symbolic "
+                        "world's odds (0.9, 0.6, 0.8), as evolution saw them; none: physics alone decides")
     _add_workers(p, "simulation processes (with --backend ros: robot loops, each with its own roscore)")
     p.add_argument("--backend", choices=("drake", "ros"), default="drake",
                    help="drake (default): Drake-backed skills in-process, beside the symbolic simulator; ros: the "
                         "executive runs the FSA through ROS, its skills driving the simulated PR2 through the "
-                        "robot's interfaces (odds: none unless --odds)")
+                        "robot's interfaces")
     p.add_argument("--compare", choices=("drake",),
-                   help="with --backend ros: run the in-process Drake backend on the same scenarios too and list "
-                        "where they disagree")
+                   help="with --backend ros: run the in-process Drake backend (--world) on the same scenarios too "
+                        "and list where they disagree")
     p.add_argument("--rate", type=_positive_float,
                    help="with --backend ros: simulated seconds per second of the simulated robot; default 4")
     p.add_argument("--record", metavar="DIR", help="save PNG strips and a 3-D replay (DIR/trialNNN/replay.html) "
@@ -144,6 +150,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--record-trials", type=_positive, default=1, metavar="N",
                    help="how many trials --record draws; default 1")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("calibrate", help="measure the symbolic world's odds in the continuous Drake world")
+    p.add_argument("--task", default=DEFAULT_TASK, help=f"task whose world is calibrated; default {DEFAULT_TASK}")
+    p.add_argument("--samples", type=_positive, default=300, help="samples per skill; default 300")
+    p.add_argument("--skills", help="comma-separated, of push and grasp (a grasp that lifts is followed by a "
+                                    "place); default the ones the task's FSAs can run")
+    p.add_argument("--seed", type=_seed, default=1, help="seed of the sampled states; default 1")
+    p.add_argument("--out", help="calibration file to write (YAML); default the one the task's world loads")
+    p.add_argument("--check", type=_whole_number(0, "negative"), default=100, metavar="N",
+                   help="held-out samples per skill on which the calibrated world is compared with the physics "
+                        "afterwards; default 100, 0 skips")
+    p.add_argument("--records", metavar="FILE", help="also write every sample's attempts, one JSON object per line")
+    _add_workers(p, "simulation processes")
+    p.add_argument("--json", action="store_true", help="print the calibration as one JSON object")
 
     p = sub.add_parser("report", help="figures and tables of finished runs (many seeds, any tasks)")
     p.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories written by 'evolve'")
@@ -188,6 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
                 "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
+                "calibrate": cmd_calibrate,
                 "report": cmd_report, **swarm_cli.COMMANDS}[args.command](args)
     except FsaEvolveError as exc:
         print(f"fsa-evolve: error: {exc}", file=sys.stderr)
@@ -382,6 +403,11 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
 
     from fsa_evolve.ros.validate import validate_ros
 
+    world = args.world or "continuous"
+    if (args.world or args.odds) and not args.compare:
+        raise InputError("--world" if args.world else "--odds", "with --backend ros: only beside --compare drake")
+    if args.odds and world != "episodic":
+        raise InputError("--odds", "only with --world episodic (the continuous world is physics alone)")
     odds = args.odds or "none"
     args.rate = args.rate or 4.0
     with tqdm(desc="validate (ros)", unit="trial", total=args.trials, file=sys.stderr,
@@ -392,7 +418,7 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
 
         report = validate_ros(task, args.fsa, fsa, trials=args.trials, seed=args.seed, budget=budget,
                               workers=args.workers, rate=args.rate, compare=executor if args.compare else None,
-                              odds=odds, progress=progress)
+                              world=world, odds=odds, progress=progress)
     report = {"fsa": args.fsa, **report}
     if args.json:
         print(json.dumps(report))
@@ -408,7 +434,8 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
         low, high = report["drake_success_rate_ci95"]
         outcomes = ", ".join(f"{k} {v}" for k, v in report["drake_outcomes"].items())
         print(f"  drake     {report['drake_success_rate']:.1%} ({report['drake_successes']}/{n}), 95 % CI "
-              f"{low:.1%} to {high:.1%}; outcomes {outcomes} (odds {odds})")
+              f"{low:.1%} to {high:.1%}; outcomes {outcomes} ({world} world"
+              + (f", odds {odds})" if world == "episodic" else ")"))
         disagreements = report["disagreements"]
         print(f"  the backends disagree on {len(disagreements)} of {n} scenarios" + (":" if disagreements else ""))
         for d in disagreements[:10]:
@@ -466,6 +493,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
         return _validate_ros(args, task, fsa, budget)
     if args.compare or args.rate is not None:
         raise InputError("--compare" if args.compare else "--rate", "only with --backend ros")
+    args.world = args.world or "continuous"
+    if args.odds and args.world != "episodic":
+        raise InputError("--odds", "only with --world episodic (the continuous world is physics alone)")
     args.odds = args.odds or "symbolic"
     if args.record:
         from fsa_evolve.drake.replay import meshcat_allowed
@@ -485,7 +515,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
         report = validate(task, fsa, trials=args.trials, seed=args.seed, budget=budget, executor=executor,
                           record=args.record, record_trials=args.record_trials, progress=progress,
-                          odds=args.odds)
+                          odds=args.odds, world=args.world)
     report = {"fsa": args.fsa, "backend": "drake", **report}
     if args.record:
         write_atomic(Path(args.record) / "validation.json", json.dumps(report, indent=1) + "\n")
@@ -493,7 +523,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(json.dumps(report))
         return 0
     n = report["trials"]
-    print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}, odds {args.odds}), "
+    world = f"{args.world} world" + (f", odds {args.odds}" if args.world == "episodic" else "")
+    print(f"{args.fsa} on task '{task.name}', {n} scenarios (seed {args.seed}, {world}), "
           f"{report['wall_seconds']:.0f} s on {report['workers']} worker(s):")
     for label, prefix in (("drake", ""), ("symbolic", "symbolic_")):
         low, high = report[f"{prefix}success_rate_ci95"]
@@ -511,6 +542,75 @@ def cmd_validate(args: argparse.Namespace) -> int:
         print(f"    ... {len(disagreements) - 10} more (see --json)")
     if args.record:
         print(f"  pictures and the full report: {args.record}/")
+    return 0
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    import dataclasses
+    import platform
+    import shlex
+
+    task = get_task(args.task)
+    from fsa_evolve.drake.validate import factory
+
+    make = factory(task)
+    out = args.out or make.calibration
+    if out is None:
+        raise InputError("--out", f"task '{task.name}' loads no calibration file: name the file to write")
+    if not str(out).endswith((".yaml", ".yml")):
+        raise InputError("--out", f"{out}: a calibration file is written as .yaml")
+    from tqdm import tqdm
+
+    from fsa_evolve.drake.calibrate import calibrate
+
+    skills = [name.strip() for name in args.skills.split(",")] if args.skills else None
+    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor, \
+            tqdm(desc="calibrate", unit="sample", file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+        def progress(done: int, total: int) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+
+        calibration, records = calibrate(task, samples=args.samples, seed=args.seed, executor=executor, skills=skills,
+                                   check=args.check, progress=progress)
+    command = shlex.join(["fsa-evolve", "calibrate", "--task", task.name, "--samples", str(args.samples),
+                          "--seed", str(args.seed), "--check", str(args.check),
+                          *(["--skills", args.skills] if args.skills else [])])
+    calibration = dataclasses.replace(calibration, provenance={
+        "command": command, "package_version": __version__, "date": time.strftime("%Y-%m-%d"),
+        "machine": f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores",
+        **calibration.provenance})
+    calibration.check(f"--samples {args.samples}")  # a file that would not load is not written
+    header = (f"# The symbolic world of task '{task.name}', measured in the continuous Drake world: "
+              f"{command}\n# Each odd: successes of trials, the rate and its 95 % Wilson interval "
+              "(fsa_evolve.calibration says what each counts).\n")
+    calibration.save(out, header)
+    if args.records:
+        from fsa_evolve.atomic import write_atomic
+
+        write_atomic(args.records, "".join(json.dumps(r) + "\n" for r in records))
+    if args.json:
+        print(json.dumps(calibration.as_document()))
+        return 0
+    print(f"wrote {out}: task '{task.name}', {calibration.provenance['wall_seconds']:.0f} s on "
+          f"{calibration.provenance['workers']} worker(s)")
+    (xlo, xhi), (ylo, yhi) = calibration.spread
+    print(f"  objects attempted at x {xlo:.2f} to {xhi:.2f} m, y {ylo:.2f} to {yhi:.2f} m in the robot's base frame")
+    for skill in ("push", "grasp", "place"):
+        if not calibration.calibrated(skill):
+            continue
+        table = getattr(calibration, skill)
+        parts = []
+        for name, cell in table.items():
+            cells = cell if isinstance(cell, tuple) else (cell,)
+            total = sum(c.successes for c in cells), sum(c.trials for c in cells)
+            parts.append(f"{name} {total[0]}/{total[1]}")
+        print(f"  {skill:<6} " + ", ".join(parts))
+    for skill, row in calibration.provenance.get("held_out", {}).items():
+        if isinstance(row, dict) and "physics" in row:
+            physics = row["physics"]
+            low, high = row["calibration_ci95"]
+            print(f"  held out, {skill}: physics {physics['successes']}/{physics['trials']} ({physics['rate']:.1%}), "
+                  f"the calibrated world {row['symbolic']:.1%}, the calibration's interval {low:.1%} to {high:.1%}")
     return 0
 
 

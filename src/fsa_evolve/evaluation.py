@@ -169,6 +169,19 @@ def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[f
     return low, high
 
 
+def mcnemar_exact(a: Sequence[bool], b: Sequence[bool]) -> dict[str, Any]:
+    """The exact two-sided McNemar test of paired successes: ``only_a`` and ``only_b`` count the
+    trials where exactly one succeeded, ``p`` the chance of a split at least that uneven if
+    both were equally likely to be the one (1.0 when no trial splits them)."""
+    from scipy.stats import binomtest
+
+    only_a = sum(bool(x) and not bool(y) for x, y in zip(a, b, strict=True))
+    only_b = sum(bool(y) and not bool(x) for x, y in zip(a, b, strict=True))
+    n = only_a + only_b
+    p = float(binomtest(only_a, n, 0.5).pvalue) if n else 1.0
+    return {"only_a": only_a, "only_b": only_b, "p": min(1.0, p)}
+
+
 def summarise(trials: Sequence[Trial]) -> dict[str, Any]:
     n = len(trials)
     successes = sum(t.success for t in trials)

@@ -80,14 +80,15 @@ class StatisticsReporter(BaseReporter):
 class BestFsaReporter(BaseReporter):
     """The best FSA so far, as a parameter file; at the end, the confirmed champion."""
 
-    def __init__(self, path: str | Path, *, task: str, seed: int) -> None:
+    def __init__(self, path: str | Path, *, task: str, seed: int, world: str | None = None) -> None:
         self.path = Path(path)
         self.task = task
         self.seed = seed
+        self.world = world  # what the task's world is, if it says (calibrated or not)
         self._written: tuple[int, float] | None = None
 
     def _provenance(self, **extra: Any) -> dict[str, Any]:
-        return {"task": self.task, "seed": self.seed, **extra}
+        return {"task": self.task, "seed": self.seed, **({"world": self.world} if self.world else {}), **extra}
 
     def on_generation(self, stats: dict[str, Any], state: RunState) -> None:
         best = state.best

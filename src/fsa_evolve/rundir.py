@@ -54,9 +54,16 @@ def attach(engine: Engine, out: Path, *, progress: bool) -> ClockReporter:
     clock = ClockReporter(out / "clock.json")
     engine.reporters = [*reporters, *engine.reporters,
                         StatisticsReporter(out / "stats.jsonl"),
-                        BestFsaReporter(out / "best.yaml", task=engine.task.name, seed=engine.seed),
+                        BestFsaReporter(out / "best.yaml", task=engine.task.name, seed=engine.seed,
+                                        world=world_of(engine.task)),
                         CheckpointReporter(out / "checkpoint.json", engine.identity), clock]
     return clock
+
+
+def world_of(task: Task) -> str | None:
+    """What the task's world is (a manipulation world: calibrated by which file, or not), for provenance."""
+    describe = getattr(task.make_world, "describe", None)
+    return describe() if callable(describe) else None
 
 
 def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed: bool,
@@ -78,6 +85,8 @@ def finish(out: Path, task: Task, result: RunResult, seconds: float, *, resumed:
         "states": len(result.best), "confirmation": result.confirmation, "seconds": seconds, "resumed": resumed,
         "seconds_before": seconds_before,
     }
+    if world_of(task) is not None:
+        summary["world"] = world_of(task)
     last = result.history[-1] if result.history else {}
     if "stop_test" in last:  # the staged stop rule's last test: how sure the run is of its FSA
         summary["stop_test"] = {k: v for k, v in last["stop_test"].items() if k != "index"}

@@ -31,6 +31,9 @@ class Stream(IntEnum):
     SWARM_OFFLINE_BREED = 11  # 'fsa-evolve swarm-offline' selection and variation: (11,)
     SKILL_SERVER = 12  # a skill server's world: (12, 0 scenario | 1 skills | 2 Drake IK restarts)
     HOLDOUT = 13  # the fixed held-out scenarios on which a run re-tests its best so far: (13, trial)
+    # 'fsa-evolve calibrate': (14, sample, 0 state | 1 the robot's events | 2 IK | 3 skills |
+    # 4 a held-out first attempt in the calibrated world | 5 a held-out retry there)
+    CALIBRATE = 14
 
 
 class MapStream(IntEnum):

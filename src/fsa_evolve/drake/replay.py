@@ -90,8 +90,8 @@ def save_clip(path: str | Path, title: str, specs: list[Any], colours: list[Any]
 
 def clips_in(folder: str | Path) -> list[Path]:
     """A trial's clips, in the order its skills ran."""
-    return sorted(Path(folder).glob("step*" + CLIP_SUFFIX),
-                  key=lambda p: int(re.match(r"step(\d+)", p.name).group(1)))  # type: ignore[union-attr]
+    return sorted(Path(folder).glob("step*" + CLIP_SUFFIX),  # a skill's clips: stepNN_skill, then _part2 ...
+                  key=lambda p: (int(re.match(r"step(\d+)", p.name).group(1)), p.name))  # type: ignore[union-attr]
 
 
 def write_replay(clips: Sequence[str | Path], out: str | Path, *, title: str = "") -> Path:

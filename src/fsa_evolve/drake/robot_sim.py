@@ -31,6 +31,7 @@ It judges a run; the robot's skills never see it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Sequence
 
 import numpy as np
@@ -138,6 +139,7 @@ class RobotSim:
         self.last_motion = -np.inf  # simulated time at which something last moved
         self._activity_start: dict[str, RigidTransform] | None = None
         self._held_at_start: str | None = None
+        self.recorder: SimRecorder | None = None
         self._build()
 
     # --- the contact scene -------------------------------------------------------------------
@@ -184,6 +186,8 @@ class RobotSim:
         self.tool = plant.GetFrameByName("r_gripper_tool_frame", model)
         self.base_link = plant.GetFrameByName("base_link", model)
         self._desired(self.time)
+        if self.recorder is not None:
+            self.recorder.new_scene(self)
 
     def _desired(self, t: float) -> None:
         q, v = self.setpoint.copy(), np.zeros(len(ARM_JOINTS))
@@ -260,8 +264,15 @@ class RobotSim:
             if self._commanded():
                 self.last_motion = self.time
             self._read()
+            if self.recorder is not None:
+                self.recorder.sample(self)
             if not self.moving:
                 self._came_to_rest()
+
+    def record(self, recorder: "SimRecorder") -> None:
+        """Sample the simulation into ``recorder`` from now on."""
+        self.recorder = recorder
+        recorder.new_scene(self)
 
     def _read(self) -> None:
         plant, ctx = self.plant, self.plant_context
@@ -374,6 +385,82 @@ class RobotSim:
                 "pushed": t.pushed, "stacked": list(t.stacked) if t.stacked else None,
                 "fallen": sorted(t.fallen), "collisions": t.collisions, "sim_seconds": round(self.time, 3),
                 "tilt_degrees": {k: round(float(np.degrees(_tilt(X))), 1) for k, X in self.poses.items()}}
+
+
+class SimRecorder:
+    """The frames of a ``RobotSim`` for 3-D replays and PNG strips (``fsa_evolve.drake.replay``).
+
+    Every ``1 / FPS`` simulated seconds, the pose of each illustration geometry, the tool's and
+    the objects'. ``cut`` ends a clip (a skill's share of the run) and writes it, if the
+    simulation ran during it: one clip file per contact scene it spans (a base motion builds
+    the scene again) and one PNG strip. A skill that only looks or drives the base leaves no clip.
+    """
+
+    def __init__(self, strip_frames: int = 8) -> None:
+        from fsa_evolve.drake.replay import FPS
+
+        self.period = 1.0 / FPS
+        self.strip_frames = strip_frames
+        self.segments: list[dict] = []  # closed scenes of the current clip
+        self.segment: dict | None = None
+        self.next_time = -np.inf
+
+    def new_scene(self, sim: RobotSim) -> None:
+        from fsa_evolve.drake.replay import scene_geometry
+
+        self._close()
+        ids, specs, colours = scene_geometry(sim.plant, sim.plant_context)
+        self.segment = {"ids": ids, "specs": specs, "colours": colours, "times": [], "poses": [], "strip": [],
+                        "table": sim.table()}
+        self._frame(sim)
+
+    def _close(self) -> None:
+        if self.segment is not None and self.segment["times"]:
+            self.segments.append(self.segment)
+        self.segment = None
+
+    def _frame(self, sim: RobotSim) -> None:
+        from fsa_evolve.drake.replay import geometry_poses
+
+        seg = self.segment
+        seg["times"].append(sim.time)
+        seg["poses"].append(geometry_poses(sim.plant, sim.plant_context, seg["ids"]))
+        tool = sim.plant.CalcRelativeTransform(sim.plant_context, sim.plant.world_frame(), sim.tool)
+        seg["strip"].append({"t": sim.time, "tool": tool.translation(), "tool_axis": tool.rotation().col(0),
+                             "boxes": {name: (X.translation(), (o.depth, o.width, o.height), _tilt(X))
+                                       for name, X in sim.poses.items() for o in (sim.items[name],)}})
+        self.next_time = sim.time + self.period
+
+    def sample(self, sim: RobotSim) -> None:
+        if self.segment is not None and sim.time >= self.next_time - 1e-9:
+            self._frame(sim)
+
+    def cut(self, sim: RobotSim, stem: str | Path, title: str) -> list[Path]:
+        """End the clip here (with a last frame now) and write ``stem.clip.npz`` (more scenes:
+        ``stem_part2.clip.npz`` ...) and ``stem.png``; return the clip files."""
+        from fsa_evolve.drake.replay import CLIP_SUFFIX, save_clip
+        from fsa_evolve.plots import draw_strip
+
+        if self.segment is not None and (not self.segment["times"] or self.segment["times"][-1] < sim.time):
+            self._frame(sim)
+        self._close()
+        segments, self.segments = [seg for seg in self.segments if len(seg["times"]) > 1], []
+        stem = Path(stem)
+        written = []
+        for i, seg in enumerate(segments):
+            path = stem.with_name(stem.name + ("" if i == 0 else f"_part{i + 1}") + CLIP_SUFFIX)
+            save_clip(path, title, seg["specs"], seg["colours"], np.array(seg["times"]) - seg["times"][0],
+                      np.array(seg["poses"]))
+            written.append(path)
+        if segments:
+            strip = [frame for seg in segments for frame in seg["strip"]]
+            picks = np.unique(np.linspace(0, len(strip) - 1, self.strip_frames).round().astype(int))
+            table = segments[-1]["table"]
+            draw_strip([strip[k] for k in picks], stem.with_suffix(".png"), table_height=table.height,
+                       table_near_x=table.near_x, title=title)
+        self.segment = None
+        self.new_scene(sim)
+        return written
 
 
 def table_seen(sim: RobotSim) -> Detection:

@@ -322,26 +322,61 @@ class RobotWorld:
 
 
 class DirectRobot:
-    """A ``Robot`` that drives a ``RobotSim`` in this process (for tests and comparisons): the
-    same decisions the ROS robot makes from its topics, taken from the simulation's reports."""
+    """A ``Robot`` that drives a ``RobotSim`` in this process: the decisions the ROS robot
+    (``fsa_evolve.ros.robot.RosRobot``) takes from its topics, with the same parameters
+    (``fsa_evolve.robots.robot_params``), taken from the simulation's reports every ``POLL``
+    simulated seconds. Where the ROS robot waits in wall time, this one waits in simulated
+    time; a simulation at rest has nothing more to report, so a wait ends there."""
 
-    def __init__(self, sim: RobotSim, tolerance: float = 0.05, max_seconds: float = 60.0) -> None:
+    POLL = 0.01  # simulated seconds between two looks at the simulation (one control chunk)
+
+    def __init__(self, sim: RobotSim, params: dict | None = None) -> None:
+        from fsa_evolve.robots import robot_params
+
         self.sim = sim
-        self.tolerance = tolerance
-        self.max_seconds = max_seconds
+        self.p = robot_params(params)
 
     def arm_joints(self) -> np.ndarray:
         return self.sim.q.copy()
 
     def follow(self, times: Sequence[float], points: np.ndarray) -> str:
-        self.sim.command_arm(times, points)
-        self.sim.advance(times[-1] + 1.0)
-        return "reached" if np.max(np.abs(self.sim.q - points[-1])) <= self.tolerance else "stalled"
+        """``reached`` once every joint is within ``goal_tolerance`` of the last point and slower
+        than ``still_velocity``; ``stalled`` when, having moved, the joints stay that slow for
+        ``stall_time`` elsewhere, when ``time_factor`` times the duration (plus 5 s) has passed,
+        or when the simulation comes to rest short of the goal."""
+        sim, p = self.sim, self.p
+        goal = np.asarray(points, dtype=float)[-1]
+        sim.command_arm(times, points)
+        tolerance, still, stall_time = float(p["goal_tolerance"]), float(p["still_velocity"]), float(p["stall_time"])
+        limit = sim.time + float(p["time_factor"]) * float(times[-1]) + 5.0
+        moved, still_since = False, None
+        while True:
+            slow = bool(np.all(np.abs(sim.v) <= still))
+            moved = moved or not slow
+            if slow and np.all(np.abs(sim.q - goal) <= tolerance):
+                return "reached"
+            still_since = (sim.time if still_since is None else still_since) if slow and moved else None
+            if (still_since is not None and sim.time - still_since >= stall_time) or sim.time > limit \
+                    or not sim.moving:
+                return "stalled"
+            sim.advance(self.POLL)
 
     def grip(self, gap: float, effort: float) -> float:
-        self.sim.command_gripper(gap, effort)
-        self.sim.advance(2.0)
-        return self.sim.gap()
+        """The gap once it has stopped changing for ``grip_settle`` (or was there already), at
+        most ``grip_timeout`` after the command."""
+        sim, p = self.sim, self.p
+        sim.command_gripper(gap, effort)
+        started = sim.time
+        last, last_change = sim.gap(), started
+        moved = abs(last - gap) < 0.002
+        while True:
+            current = sim.gap()
+            if abs(current - last) > 1e-4:
+                last, last_change, moved = current, sim.time, True
+            if (moved and sim.time - last_change >= float(p["grip_settle"])) \
+                    or sim.time - started > float(p["grip_timeout"]) or not sim.moving:
+                return float(current)
+            sim.advance(self.POLL)
 
     def gripper_gap(self) -> float:
         return self.sim.gap()
@@ -352,9 +387,18 @@ class DirectRobot:
             if seen else None
 
     def move_base(self, dx: float, dy: float) -> str:
+        """Succeeded, or, for a motion the base ended early, collided if it went at least
+        ``collided_min_motion`` toward the goal, else failed."""
         result = self.sim.move_base(dx, dy)
-        return {"aborted": "failed"}.get(result.outcome, result.outcome)
+        if result.outcome == "succeeded":
+            return "succeeded"
+        toward = float(np.dot(result.motion, np.array([dx, dy]) / max(float(np.hypot(dx, dy)), 1e-9)))
+        return "collided" if result.outcome == "collided" and toward >= float(self.p["collided_min_motion"]) \
+            else "failed"
 
     def odometry(self) -> tuple[float, float]:
         return self.sim.truth.rx, self.sim.truth.ry  # the simulated base's odometry is exact
 
+    def settle(self, seconds: float = 60.0) -> None:
+        """Let the simulation come to rest (as a validation's driver waits before the referee)."""
+        self.sim.advance(seconds)

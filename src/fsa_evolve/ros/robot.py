@@ -26,36 +26,18 @@ from __future__ import annotations
 
 import threading
 import time
-from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import actionlib
 import numpy as np
 import rospy
 import tf2_ros
-import yaml
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Empty
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
 from fsa_evolve.drake.robot_skills import RobotLost, Seen
-from fsa_evolve.errors import InputError
-from fsa_evolve.paths import config_dir
-
-DEFAULTS: dict[str, Any] = {}  # filled from config/robots/pr2.yaml on first use
-
-
-def robot_params(given: dict | None, source: str = "~robot") -> dict[str, Any]:
-    """``config/robots/pr2.yaml`` with ``given`` on top; an unknown key is an error."""
-    if not DEFAULTS:
-        path = Path(config_dir()) / "robots" / "pr2.yaml"
-        DEFAULTS.update(yaml.safe_load(path.read_text()))
-    given = dict(given or {})
-    unknown = sorted(set(given) - set(DEFAULTS))
-    if unknown:
-        raise InputError(source, f"no robot parameter {unknown[0]!r}; they are {', '.join(sorted(DEFAULTS))}")
-    return {**DEFAULTS, **given}
 
 
 def _matrix(q: Any) -> np.ndarray:

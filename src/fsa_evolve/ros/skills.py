@@ -38,11 +38,10 @@ from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
 from fsa_evolve.runtime import PREFIX
 from fsa_evolve.tasks import DEFAULT_TASK, get_task
+from fsa_evolve.tasks.manipulation import SKILLS
 
 SERVE_STREAM = Stream.SKILL_SERVER
-# The skills the ros backend drives a robot with (select only writes the blackboard).
-ROBOT_SKILLS = ("detect", "select", "move_base", "approach", "nn_move", "check_reachable", "push", "grasp",
-                "place", "open_gripper")
+ROBOT_SKILLS = SKILLS  # the skills the ros backend drives a robot with (select only writes the blackboard)
 BACKENDS = ("symbolic", "drake", "ros")
 
 
@@ -59,7 +58,8 @@ class SkillServer:
         wanted = get_param("~skills", None)
         self.robot = None
         if self.backend == "ros":
-            from fsa_evolve.ros.robot import RosRobot, robot_params
+            from fsa_evolve.robots import robot_params
+            from fsa_evolve.ros.robot import RosRobot
 
             self.robot = RosRobot(robot_params(get_param("~robot", {})))
             self.events = rospy.Publisher("~events", String, queue_size=100)

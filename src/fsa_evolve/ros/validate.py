@@ -11,9 +11,12 @@ says whether the trial succeeded. The skills' own account (what they saw, what t
 comes from ``/skill_server/events``.
 
 With ``compare``, the in-process Drake backend (``fsa_evolve.drake.validate``) runs the same
-scenarios and the trials whose success differs are listed with both traces and both
-accounts. Push, grasp and place on the robot are physics alone (no coin for the symbolic
-world's odds), so the comparison uses ``odds="none"`` unless told otherwise.
+scenarios (beside the symbolic world, as it always does: each trial's ``drake`` and
+``symbolic`` say whether they succeeded) and the trials whose success differs between ROS and
+Drake are listed with both traces and both accounts. Its continuous world (the default) is
+this loop without the transport: the same simulated robot, driven by the same skills. Push, grasp and place on the robot are physics
+alone (no coin for the symbolic world's odds), so a comparison with the episodic world uses
+``odds="none"`` unless told otherwise.
 """
 
 from __future__ import annotations
@@ -57,7 +60,7 @@ def _worker_trials(trials: int, workers: int) -> list[list[int]]:
 
 def validate_ros(task: Task, fsa_path: str | Path, fsa: Plan, *, trials: int, seed: int, budget: int,
                  workers: int = 1, rate: float = 4.0, trial_timeout: float | None = None,
-                 compare: Executor | None = None, odds: str = "none",
+                 compare: Executor | None = None, world: str = "continuous", odds: str = "none",
                  progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Run ``trials`` scenarios through ROS on ``workers`` robot loops; see the module's docstring."""
     make = factory(task)
@@ -114,31 +117,37 @@ def validate_ros(task: Task, fsa_path: str | Path, fsa: Plan, *, trials: int, se
     }
     report["ros_wall_seconds"] = round(time.perf_counter() - started, 2)
     if compare is not None:
-        report.update(_compare(task, fsa, per_trial, seed=seed, budget=budget, executor=compare, odds=odds))
+        report.update(_compare(task, fsa, per_trial, seed=seed, budget=budget, executor=compare, world=world,
+                               odds=odds))
     report["wall_seconds"] = round(time.perf_counter() - started, 2)
     return report
 
 
 def _compare(task: Task, fsa: Plan, per_trial: list[dict], *, seed: int, budget: int, executor: Executor,
-             odds: str) -> dict[str, Any]:
+             world: str, odds: str) -> dict[str, Any]:
     started = time.perf_counter()
-    job = ValidationTrial(task_ref(task), fsa, seed, budget, odds=odds)
+    job = ValidationTrial(task_ref(task), fsa, seed, budget, odds=odds, world=world)
     drake = list(stream(executor, job, [r["trial"] for r in per_trial]))
     n = len(per_trial)
     successes = sum(d["drake"]["success"] for d in drake)
+    symbolic = sum(d["symbolic"]["success"] for d in drake)
     disagreements = []
     for r, d in zip(per_trial, drake):
+        r["drake"], r["symbolic"] = d["drake"]["success"], d["symbolic"]["success"]  # the same scenario, in-process
         if r["success"] != d["drake"]["success"]:
             disagreements.append({"trial": r["trial"], "robot": r["robot"], "objects": r["objects"],
                                   "ros": r["success"], "drake": d["drake"]["success"],
                                   "ros_trace": r["trace"], "drake_trace": d["drake"]["trace"],
                                   "ros_events": r["events"], "drake_physics": d["drake"]["physics"],
                                   "ros_reason": r["reason"], "ros_referee": r["referee"]})
-    return {"drake_odds": odds, "drake_successes": successes, "drake_success_rate": successes / n,
+    return {"drake_world": world, **({"drake_odds": odds} if world == "episodic" else {}),
+            "drake_successes": successes, "drake_success_rate": successes / n,
             "drake_success_rate_ci95": list(wilson_interval(successes, n)),
             "drake_outcomes": dict(sorted(Counter(d["drake"]["outcome"] for d in drake).items())),
             "drake_trial_wall_seconds": sorted(round(d["wall_seconds"], 2) for d in drake),
             "drake_wall_seconds": round(time.perf_counter() - started, 2),
+            "symbolic_successes": symbolic, "symbolic_success_rate": symbolic / n,
+            "symbolic_success_rate_ci95": list(wilson_interval(symbolic, n)),
             "disagreements": disagreements}
 
 

@@ -14,6 +14,7 @@ import math
 import numpy as np
 
 from fsa_evolve.fsa import Episode
+from fsa_evolve.paths import config_dir
 from fsa_evolve.tasks import Task
 from fsa_evolve.tasks.manipulation import SKILLS as WORLD_SKILLS, TABLE_X, Scenario, SymbolicWorld, WorldFactory, \
     box, library
@@ -51,7 +52,7 @@ def make_task() -> Task:
         name="reach",
         description="bring an object on the table within the arm's reach (it may be 1.5 m away) and push it",
         library=library(SKILLS),
-        make_world=WorldFactory(make_scenario),
+        make_world=WorldFactory(make_scenario, calibration=config_dir("calibration", "reach.yaml")),
         score=score,
         defaults={"population": 100, "trials": 10, "budget": 30, "target_fitness": 0.04,
                   "stall_generations": 150, "generations": 300},

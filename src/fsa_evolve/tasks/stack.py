@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from fsa_evolve.fsa import Episode
+from fsa_evolve.paths import config_dir
 from fsa_evolve.runtime import fsa_skill
 from fsa_evolve.tasks import Task
 from fsa_evolve.tasks.manipulation import SKILLS, TABLE_X, Scenario, SymbolicWorld, Thing, WorldFactory, library
@@ -90,7 +91,7 @@ def make_task(reuse: bool = True, approach: bool = False) -> Task:
         description=("stack one of two objects on the other" + (", with the hand-made approach" if approach else "")
                      + (", with the evolved reach FSA as a skill" if reuse else ", without reusing an evolved FSA")),
         library=skills,
-        make_world=WorldFactory(make_scenario),
+        make_world=WorldFactory(make_scenario, calibration=config_dir("calibration", "stack.yaml")),
         score=score,
         defaults=APPROACH_DEFAULTS if approach else DEFAULTS,
         world_skills=library(SKILLS),

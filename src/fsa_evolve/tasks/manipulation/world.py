@@ -6,7 +6,9 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, Protocol
+from functools import partial
+from pathlib import Path
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -20,6 +22,7 @@ TABLE_HEIGHT = 0.75
 # under the table top, the torso column stops it. Measured on the Drake model (a test checks).
 BASE_CLEARANCE = 0.04
 AIM_TOLERANCE = 0.02  # metres between an estimate and the truth beyond which a push or grasp misses
+SHORT_STEP, SHORT_STEPS = 0.05, 10  # how far out along its line a path is looked for (short_of_reach)
 PUSH_BACKOFF = 0.04  # a push starts with the tool this far behind its contact pose (as in Drake)
 GRIPPER_MAX = 0.08  # the widest object the gripper closes on
 KINDS = ("box", "cylinder", "bottle", "bag")
@@ -111,7 +114,8 @@ class WorldState:
         self.pos = {t.name: (t.x, t.y) for t in scenario.things}
         self.held: str | None = None
         self.pushed = False
-        self.fallen: set[str] = set()
+        self.fallen: set[str] = set()  # off the table
+        self.toppled: set[str] = set()  # knocked over, lying on the table (a calibrated world's)
         self.stacked: tuple[str, str] | None = None  # (top, bottom)
         self.collisions = 0
         # The symbolic world's odds of a push, grasp or place (the config's p_push, p_grasp,
@@ -239,6 +243,18 @@ class SymbolicWorld(WorldState):
         self.pushed = True
         return "succeeded"
 
+    def checks(self, name: str, aim: tuple[float, float], path: Callable[[tuple[float, float]], bool],
+               other: bool = True) -> str:
+        """Which of the world's checks an attempt at ``aim`` passes, ``path`` being its path
+        check at an aim and ``other`` the rest: ``met`` (all), ``off_aim`` (all but the aim),
+        ``short`` (the path passes somewhere farther out on the aim's line, every 5 cm up to
+        50 cm: the object is nearer than the map's reach) or ``unmet`` (beyond or beside it)."""
+        if other and path(aim):
+            return "met" if self.aimed(name, aim) else "off_aim"
+        if other and any(path((aim[0] + SHORT_STEP * k, aim[1])) for k in range(1, SHORT_STEPS + 1)):
+            return "short"
+        return "unmet"
+
     def push_path_reachable(self, aim: tuple[float, float], distance: float) -> bool:
         """The whole stroke must be in the map: its start, the contact and its end (the map is
         keyed by where the object stands, and the tool moves with it)."""
@@ -292,13 +308,141 @@ class SymbolicWorld(WorldState):
         return "succeeded"
 
 
+class CalibratedWorld(SymbolicWorld):
+    """The symbolic world with the odds of push, grasp and place measured in physics (a
+    ``fsa_evolve.calibration.Calibration``), and what outlives a skill.
+
+    An attempt first meets the symbolic world's checks or not (aim, path in the map, an
+    upright object; for a place a support that holds it) and then succeeds with the measured
+    odds of its region (checks met; all met but the aim; the path missed with the object
+    nearer than the map's reach; some other check missed) and, for a push, its distance. A retry (the same skill on the same
+    object after its failure, with robot, object and hand unmoved) has its own measured odds;
+    an attempt that misses the checks where the calibration measured nothing (its object
+    outside the calibration's ``spread``) fails, as in the uncalibrated world. What a failure
+    leaves behind is
+    drawn with the measured odds too: a failed push or grasp may knock its object over (a
+    push carries it forward as it falls); a failed place may open the hand, the object then
+    dropping where it was lowered, and knock either object over. An object knocked over
+    stays down: it is still seen where it lies, but a grasp aimed at its standing height
+    closes on nothing, a push does not count and nothing rests on it. A skill the
+    calibration did not measure keeps the uncalibrated rule (with the config's odds).
+    """
+
+    def __init__(self, scenario: Scenario, config: WorldConfig, rmap: ReachabilityMap, calibration: Any) -> None:
+        super().__init__(scenario, config, rmap)
+        self.calibration = calibration
+        self.failed: dict[str, tuple] = {}  # skill -> the state its last attempt failed in
+
+    def _key(self, name: str) -> tuple:
+        return (name, self.rx, self.ry, self.pos[name], self.held, frozenset(self.toppled))
+
+    def _region(self, skill: str, name: str, aim: tuple[float, float], path: Callable[[tuple[float, float]], bool],
+                other: bool = True) -> str | None:
+        """The calibration's cell of an attempt at ``aim`` whose path check is ``path`` (and
+        whose ``other`` checks pass or not), or None where the calibration measured nothing."""
+        region = self.checks(name, aim, path, other)
+        if region == "unmet" and not self.calibration.within(*self.in_base(name)):
+            return None  # a retry there is no better
+        return "success_retry" if self.failed.get(skill) == self._key(name) else f"success_{region}"
+
+    def _after(self, skill: str, name: str, outcome: str) -> str:
+        if outcome == "succeeded":
+            self.failed.pop(skill, None)
+        else:
+            self.failed[skill] = self._key(name)
+        return outcome
+
+    def upright(self, name: str) -> bool:
+        return name not in self.toppled and name not in self.fallen
+
+    def _knock_over(self, name: str) -> None:
+        (self.fallen if not self.on_table(*self.pos[name]) else self.toppled).add(name)
+
+    def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
+        cal = self.calibration
+        if not cal.calibrated("push"):
+            return super().push(name, aim, distance, rng)
+        if self.held is not None or not self.upright(name):
+            return "failed"
+        region = self._region("push", name, aim, partial(self.push_path_reachable, distance=distance))
+        if region is None:
+            return self._after("push", name, "failed")
+        x, y = self.pos[name]
+        if rng.random() < cal.odds("push", region, distance):
+            self.pos[name] = (x + distance, y)
+            if not self.on_table(x + distance, y):
+                self.fallen.add(name)
+                return self._after("push", name, "failed")
+            self.pushed = True
+            return self._after("push", name, "succeeded")
+        if rng.random() < cal.odds("push", "topple", distance):
+            self.pos[name] = (x + distance, y)
+            self._knock_over(name)
+        return self._after("push", name, "failed")
+
+    def grasp(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
+        cal = self.calibration
+        if not cal.calibrated("grasp"):
+            return super().grasp(name, aim, rng)
+        thing = self.things[name]
+        if (self.held is not None or thing.width > GRIPPER_MAX or not self.upright(name)
+                or self.stacked is not None and self.stacked[1] == name):
+            return "failed"
+        region = self._region("grasp", name, aim, partial(self.grasp_path_reachable, height=thing.height))
+        if region is None:
+            return self._after("grasp", name, "failed")
+        if rng.random() < cal.odds("grasp", region):
+            self.take(name)
+            return self._after("grasp", name, "succeeded")
+        if rng.random() < cal.odds("grasp", "topple"):
+            self._knock_over(name)
+        return self._after("grasp", name, "failed")
+
+    def place(self, name: str, aim: tuple[float, float], rng: np.random.Generator) -> str:
+        cal = self.calibration
+        if not cal.calibrated("place"):
+            return super().place(name, aim, rng)
+        top = self.held
+        if top is None or top == name:
+            return "failed"
+        aimed = self.aimed(name, aim)
+        region = self._region("place", name, aim, partial(self.place_path_reachable, top, name),
+                              self.upright(name) and self.can_hold(self.things[name], self.things[top]))
+        if region is None:
+            return self._after("place", name, "failed")
+        if rng.random() < cal.odds("place", region):
+            self.held = None
+            self.pos[top] = self.pos[name]
+            self.stacked = (top, name)
+            return self._after("place", name, "succeeded")
+        if rng.random() >= cal.odds("place", "let_go"):
+            return self._after("place", name, "failed")  # the arm never got there: still holding
+        self.held = None
+        if aimed:  # it lands beside the other one
+            x, y = self.pos[name]
+            self.pos[top] = (x, y + 0.5 * (self.things[name].width + self.things[top].width))
+        else:  # lowered where the other one was thought to be
+            self.pos[top] = (aim[0] + self.rx, aim[1] + self.ry)
+        if not self.on_table(*self.pos[top]):
+            self.fallen.add(top)
+        elif rng.random() < cal.odds("place", "topple_top"):
+            self.toppled.add(top)
+        if rng.random() < cal.odds("place", "topple_bottom"):
+            self._knock_over(name)
+        return self._after("place", name, "failed")
+
+
 @dataclass
 class WorldFactory:
-    """Scenario generator plus symbolic world for a task (picklable, the map loaded lazily)."""
+    """Scenario generator plus symbolic world for a task (picklable, the map and the
+    calibration loaded lazily). With ``calibration`` (a calibration file's path) the world is
+    a ``CalibratedWorld``; without, the ``SymbolicWorld`` with the config's odds."""
 
     make_scenario: Callable[[np.random.Generator], Scenario]
     config: WorldConfig = field(default_factory=WorldConfig)
+    calibration: str | Path | None = None
     _map: ReachabilityMap | None = field(default=None, repr=False)
+    _calibration: Any = field(default=None, repr=False)
 
     @property
     def rmap(self) -> ReachabilityMap:
@@ -306,8 +450,29 @@ class WorldFactory:
             self._map = load_map()
         return self._map
 
+    @property
+    def odds(self) -> Any:
+        """The ``Calibration`` the world draws from, or None (the config's odds)."""
+        if self.calibration is not None and self._calibration is None:
+            from fsa_evolve.calibration import load_calibration
+
+            self._calibration = load_calibration(self.calibration)
+        return self._calibration
+
+    def symbolic(self, scenario: Scenario) -> SymbolicWorld:
+        """The symbolic world of ``scenario``: calibrated if the factory is."""
+        if self.calibration is None:
+            return SymbolicWorld(scenario, self.config, self.rmap)
+        return CalibratedWorld(scenario, self.config, self.rmap, self.odds)
+
+    def describe(self) -> str:
+        """What the symbolic world is, for provenance: calibrated by which file, or not."""
+        if self.calibration is None:
+            return "symbolic, uncalibrated (the config's odds)"
+        return f"symbolic, calibrated by {Path(self.calibration).name}"
+
     def __call__(self, rng: np.random.Generator) -> SymbolicWorld:
-        return SymbolicWorld(self.make_scenario(rng), self.config, self.rmap)
+        return self.symbolic(self.make_scenario(rng))
 
 
 def box(name: str, x: float, y: float, size: tuple[float, float, float] = (0.06, 0.06, 0.10),
