@@ -212,6 +212,13 @@ def test_calibrate_refuses_what_it_cannot_measure_in_one_line(tmp_path: Path, so
                           "--out", "written as .yaml")
     assert_one_line_error(cli("calibrate", "--task", "reach", "--skills", "wave", "--samples", "1",
                               "--out", str(tmp_path / "c.yaml")), "--skills", "'wave'")
+    # files it could not write are refused before the run, not after it
+    (tmp_path / "taken").write_text("")
+    assert_one_line_error(cli("calibrate", "--task", "reach", "--samples", "1",
+                              "--out", str(tmp_path / "taken" / "c.yaml")), "--out", "cannot make its folder")
+    assert_one_line_error(cli("calibrate", "--task", "reach", "--samples", "1", "--out", str(tmp_path / "c.yaml"),
+                              "--records", str(tmp_path)), "--records", "is a folder, not a file")
+    assert not (tmp_path / "c.yaml").exists()
 
 
 def _without_timing(document: dict) -> dict:

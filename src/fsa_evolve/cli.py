@@ -545,6 +545,19 @@ def cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _writable(flag: str, path: str | Path) -> None:
+    """A one-line error now if ``path`` cannot be written later (a folder, or its folder unmakeable)."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(flag, f"{path} is a folder, not a file")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(flag, f"{path}: cannot make its folder ({exc.strerror})") from None
+    if not os.access(path.parent, os.W_OK):
+        raise InputError(flag, f"{path}: {path.parent} is not writable")
+
+
 def cmd_calibrate(args: argparse.Namespace) -> int:
     import dataclasses
     import platform
@@ -559,6 +572,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         raise InputError("--out", f"task '{task.name}' loads no calibration file: name the file to write")
     if not str(out).endswith((".yaml", ".yml")):
         raise InputError("--out", f"{out}: a calibration file is written as .yaml")
+    _writable("--out", out)  # before the run, not after its minutes of simulation
+    if args.records:
+        _writable("--records", args.records)
     from tqdm import tqdm
 
     from fsa_evolve.drake.calibrate import calibrate

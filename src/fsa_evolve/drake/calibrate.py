@@ -187,7 +187,7 @@ class CalibrationSample:
             world = CalibratedWorld(twin.scenario, twin.config, twin.rmap, self.calibration)
             world.rx, world.ry, world.pos, world.held = twin.rx, twin.ry, dict(twin.pos), twin.held
             if retry:
-                world.failed[skill] = world._key(name)
+                world.note_failure(skill, name)
             wins += act(world, rng) == "succeeded"
             knocked += (top or name) in world.toppled
         return {"symbolic_success": wins / self.draws, "symbolic_topple": knocked / self.draws}

@@ -236,7 +236,8 @@ class RobotWorld:
             return "failed"
         moved = after.position[0] - before.position[0]
         tilt = _tilt(after.pose())
-        self.events.append(f"push: {name} moved {moved * 100:.1f} cm, tilted {np.degrees(tilt):.0f} degrees")
+        self.events.append(f"push: {name} moved {moved * 100:.1f} cm from x {before.position[0]:.3f} m (aimed at "
+                           f"{aim[0]:.3f}, {aim[1]:.3f} m), tilted {np.degrees(tilt):.0f} degrees")
         return "succeeded" if moved >= MIN_PUSH and tilt <= TIPPED else "failed"
 
     def _look_for(self, name: str) -> Seen | None:

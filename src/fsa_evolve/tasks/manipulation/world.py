@@ -345,11 +345,16 @@ class CalibratedWorld(SymbolicWorld):
             return None  # a retry there is no better
         return "success_retry" if self.failed.get(skill) == self._key(name) else f"success_{region}"
 
+    def note_failure(self, skill: str, name: str) -> None:
+        """``skill`` on ``name`` has just failed in the present state: its next attempt here,
+        with robot, object and hand unmoved, draws the retry odds."""
+        self.failed[skill] = self._key(name)
+
     def _after(self, skill: str, name: str, outcome: str) -> str:
         if outcome == "succeeded":
             self.failed.pop(skill, None)
         else:
-            self.failed[skill] = self._key(name)
+            self.note_failure(skill, name)
         return outcome
 
     def upright(self, name: str) -> bool:
