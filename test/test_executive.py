@@ -32,8 +32,13 @@ pytestmark = pytest.mark.ros
 
 @contextmanager
 def node(env: dict, *args: str) -> Iterator[subprocess.Popen]:
-    proc = subprocess.Popen(["rosrun", "fsa_evolve", *args], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    """A node in its own process group, its output in a file of the roscore's log folder (an
+    unread pipe would stop a talkative node once full)."""
+    folder = Path(env["ROS_LOG_DIR"])
+    folder.mkdir(parents=True, exist_ok=True)
+    with open(folder / f"{args[0]}-{time.monotonic_ns()}.out", "w") as out:
+        proc = subprocess.Popen(["rosrun", "fsa_evolve", *args], env=env, stdout=out, stderr=subprocess.STDOUT,
+                                start_new_session=True)
     try:
         yield proc
     finally:
@@ -205,8 +210,10 @@ def test_a_skill_that_takes_too_long_ends_the_run_aborted_and_no_goal_follows(tm
 
 
 def test_after_a_skill_server_is_replaced_the_next_run_succeeds(tmp_path: Path) -> None:
-    with roscore(tmp_path / "ros") as env, node(env, "executive.py", "_skill_timeout:=2"):
-        with node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=4"):
+    # The timeout leaves the new server's skills room on a loaded machine (a fresh server's
+    # first nn_move loads the compiled net); the slow server's delay is well past it.
+    with roscore(tmp_path / "ros") as env, node(env, "executive.py", "_skill_timeout:=10"):
+        with node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=30"):
             slow = check(env, "run", str(REACH))
         with node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
             again = check(env, "run", str(REACH))
@@ -326,8 +333,9 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
                               start_new_session=True)
         assert "executive: reach.yaml: succeeded after" in once.stdout, once.stdout[-3000:]  # a relative fsa:=
         with node(env, "skill_server.py", "_task:=reach", "_seed:=2"):
-            launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch"], env=env, stdout=subprocess.PIPE,
-                                      stderr=subprocess.STDOUT, text=True, start_new_session=True)
+            with open(tmp_path / "robot_launch.out", "w") as out:
+                launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch"], env=env, stdout=out,
+                                          stderr=subprocess.STDOUT, start_new_session=True)
             try:
                 first = _run_fsa(env, "reach.yaml", "--wait", "60", cwd=tmp_path / "work")
                 failed = _run_fsa(env, str(fails))
@@ -342,7 +350,7 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
                 subprocess.run(["rosservice", "call", reset, "2", "0"], env=env, check=True, capture_output=True,
                                timeout=60)
                 seen = check(env, "run", "")
-                assert launch.poll() is None, "robot.launch ended"
+                assert launch.poll() is None, (tmp_path / "robot_launch.out").read_text()[-3000:]
             finally:
                 stop_group(launch)
         missing = _run_fsa(env, str(tmp_path / "nothing.yaml"))
