@@ -26,6 +26,8 @@ def main() -> int:
                        "--seed", str(args.seed)])
     if report is None:
         return 1
+    fsa = Path(args.fsa).resolve()
+    report["fsa"] = str(fsa.relative_to(ROOT)) if fsa.is_relative_to(ROOT) else args.fsa  # no path of this machine
     wall = report["bench_wall_seconds"]
     out = ROOT / "bench" / "results" / f"validate-{report['task']}-{args.trials}.json"
     write_result(out, report)
