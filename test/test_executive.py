@@ -365,6 +365,34 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
     assert alone.returncode == 2 and "no executive answers at /executive/run within 1 s" in alone.stderr, alone
 
 
+def test_run_fsa_says_in_one_line_when_the_executive_aborts_the_fsa_or_dies_mid_run(tmp_path: Path) -> None:
+    """An FSA the executive cannot run (a skill nobody serves) and an executive killed -9 while
+    a run is under way: run_fsa.py exits 2 with one line on stderr, the second within its
+    ``--wait`` of silence instead of waiting for a result that cannot come."""
+    unknown = tmp_path / "unknown.yaml"
+    unknown.write_text(REACH.read_text().replace("skill: detect", "skill: teleport"))
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=1.0"), \
+            node(env, "executive.py") as executive:
+        refused = _run_fsa(env, str(unknown), "--wait", "60")
+        with open(tmp_path / "run_fsa.err", "w") as err:
+            proc = subprocess.Popen(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), "--wait", "3"], env=env,
+                                    stdout=subprocess.PIPE, stderr=err, text=True, start_new_session=True)
+        try:
+            lines = _Lines(proc)
+            lines.wait_for("step 2: detect_1 [detect]")  # mid-run: the second skill (1 s) is under way
+            os.killpg(executive.pid, signal.SIGKILL)
+            status = proc.wait(timeout=60)  # without a look at the executive's silence: forever
+            out = lines.rest()
+        finally:
+            stop_group(proc)
+    assert refused.returncode == 2 and refused.stdout == "", refused
+    assert refused.stderr.count("\n") == 1 and "run_fsa: error: unknown.yaml: aborted after 0 step(s)" in refused.stderr
+    assert "teleport" in refused.stderr, refused.stderr
+    said = (tmp_path / "run_fsa.err").read_text()
+    assert status == 2 and said.count("\n") == 1, (status, said, out)
+    assert "run_fsa: error: reach.yaml: the executive at /executive stopped answering during the run" in said, said
+
+
 @pytest.mark.parametrize("flag, value, fragment", [("--budget", "-3", "argument --budget: -3 is below 1"),
                                                    ("--wait", "nan", "argument --wait: nan is below 0.1"),
                                                    ("--budget", "many",

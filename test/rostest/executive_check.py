@@ -13,10 +13,10 @@ import json
 import sys
 import time
 
-import actionlib
 import rospy
 from actionlib_msgs.msg import GoalStatus
 
+from fsa_evolve.ros.goals import ENDED, GoalClient
 from fsa_evolve.msg import ExecutiveStatus, FsaStructure, FsaTransition, RunFsaAction, RunFsaGoal, SkillActionGoal
 from fsa_evolve.tasks.manipulation import SKILLS
 
@@ -32,8 +32,8 @@ def main():
     goals = []
     for name in SKILLS:
         rospy.Subscriber(f"/skills/{name}/goal", SkillActionGoal, lambda m: goals.append(time.monotonic()))
-    client = actionlib.SimpleActionClient("/executive/run", RunFsaAction)
-    if not client.wait_for_server(rospy.Duration(20)):
+    client = GoalClient("/executive/run", RunFsaAction, silence=None)
+    if not client.wait_for_server(20):
         print(json.dumps({"error": "no executive"}))
         return
     deadline = time.monotonic() + 20  # the executive publishes these from its start: wait until connected
@@ -42,21 +42,21 @@ def main():
     out = {}
     if mode == "preempt":
         steps = []
-        client.send_goal(RunFsaGoal(fsa_path=path), feedback_cb=lambda f: steps.append(f.step))
+        first = client.send(RunFsaGoal(fsa_path=path), lambda f: steps.append(f.step))
         deadline = time.monotonic() + timeout
         while (not steps or steps[-1] < 2) and time.monotonic() < deadline:
             time.sleep(0.02)
         t0 = time.monotonic()
-        client.cancel_goal()
-        client.wait_for_result(rospy.Duration(timeout))
-        out["first"] = {"state": GoalStatus.to_string(client.get_state()), "outcome": client.get_result().outcome,
-                        "steps": client.get_result().steps, "cancel_seconds": time.monotonic() - t0}
-    client.send_goal(RunFsaGoal(fsa_path=path), feedback_cb=lambda f: print(f"STEP {f.step}", flush=True))
-    finished = client.wait_for_result(rospy.Duration(timeout))
+        client.cancel(first, timeout)
+        state, result = client.outcome(first)
+        out["first"] = {"state": GoalStatus.to_string(state), "outcome": result.outcome, "steps": result.steps,
+                        "cancel_seconds": time.monotonic() - t0}
+    goal = client.send(RunFsaGoal(fsa_path=path), lambda f: print(f"STEP {f.step}", flush=True))
+    finished = client.wait(goal, timeout) == ENDED
     ended = time.monotonic()
-    result = client.get_result()
+    state, result = client.outcome(goal) if finished else (GoalStatus.ACTIVE, None)
     time.sleep(1.5)
-    out.update({"finished": finished, "state": GoalStatus.to_string(client.get_state()),
+    out.update({"finished": finished, "state": GoalStatus.to_string(state),
                 "outcome": result.outcome if result else None, "steps": result.steps if result else None,
                 "reason": result.reason if result else None, "trace": list(result.trace) if result else [],
                 "transitions": sum(not t.path for t in transitions), "statuses": len(statuses),

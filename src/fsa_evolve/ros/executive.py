@@ -42,22 +42,9 @@ from fsa_evolve.inputs import MAX_TEXT, parse_yaml
 from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load_plan, wanted_skills
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
+from fsa_evolve.ros.goals import ENDED, STOPPED, GoalClient
 from fsa_evolve.ros.master import MasterWatch
 from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
-
-POLL = 0.002  # seconds between two looks at a skill's goal
-
-
-def _ended(goal: Any) -> bool:
-    """Whether a skill's goal handle has its result (or its server lost it)."""
-    return goal.get_comm_state() in (actionlib.CommState.DONE, actionlib.CommState.LOST)
-
-
-def _wait_ended(goal: Any, timeout: float) -> None:
-    deadline = time.monotonic() + timeout
-    while not _ended(goal) and time.monotonic() < deadline:
-        time.sleep(POLL)
-
 
 class RunAborted(FsaEvolveError):
     """A skill server failed, vanished or did not answer: the run cannot go on."""
@@ -90,7 +77,7 @@ class Executive:
         self.budget = int(get_param("~budget", 50))
         self.skill_timeout = float(get_param("~skill_timeout", 30.0))
         self.connect_timeout = float(get_param("~connect_timeout", 10.0))
-        self.clients: dict[str, actionlib.ActionClient] = {}
+        self.clients: dict[str, GoalClient] = {}
         self.status_pub = rospy.Publisher("~status", ExecutiveStatus, queue_size=20, latch=True)
         self.transition_pub = rospy.Publisher("~transitions", FsaTransition, queue_size=100)
         self.structure_pub = rospy.Publisher("~structure", FsaStructure, queue_size=1, latch=True)
@@ -160,17 +147,13 @@ class Executive:
                 return specs
             time.sleep(0.1)
 
-    def _client(self, name: str) -> actionlib.ActionClient:
-        """The skill's client, connected now (a server may have been restarted since the last run).
-
-        A plain ``ActionClient`` whose goal handles are polled: ``SimpleActionClient`` learns of
-        its goal only once ``send_goal`` has returned, so a server that answers at once (a skill
-        that fails before moving anything) can finish the goal before the simple client tracks
-        it; it then drops the transitions ("Got a transition callback on a goal handle that
-        we're not tracking") and waits out the skill timeout."""
+    def _client(self, name: str) -> GoalClient:
+        """The skill's client, connected now (a server may have been restarted since the last
+        run). A skill may compute for long without a word, so only ``~skill_timeout`` ends a
+        wait for it."""
         if name not in self.clients:
-            self.clients[name] = actionlib.ActionClient(f"/skills/{name}", SkillAction)
-        if not self.clients[name].wait_for_server(rospy.Duration(self.connect_timeout)):
+            self.clients[name] = GoalClient(f"/skills/{name}", SkillAction, silence=None)
+        if not self.clients[name].wait_for_server(self.connect_timeout):
             raise InputError(f"/skills/{name}", f"no skill server answers within {self.connect_timeout:g} s")
         return self.clients[name]
 
@@ -191,20 +174,17 @@ class Executive:
     def _call(self, skill: str, values: tuple[float, ...], board: Blackboard) -> str:
         if self._preempt():
             raise RunPreempted("preempted")
-        goal = self.clients[skill].send_goal(SkillGoal(skill=skill, params=list(values), blackboard=json.dumps(board)))
-        deadline = time.monotonic() + self.skill_timeout
-        while not _ended(goal):
-            if self._preempt():
-                goal.cancel()
-                _wait_ended(goal, 2.0)
-                raise RunPreempted("preempted")
-            if time.monotonic() > deadline or rospy.is_shutdown():
-                goal.cancel()
-                raise RunAborted(f"skill '{skill}' did not finish within {self.skill_timeout:g} s "
-                                 "(its server may have died)")
-            time.sleep(POLL)
-        lost = goal.get_comm_state() == actionlib.CommState.LOST
-        state, result = (GoalStatus.LOST, None) if lost else (goal.get_terminal_state(), goal.get_result())
+        client = self.clients[skill]
+        goal = client.send(SkillGoal(skill=skill, params=list(values), blackboard=json.dumps(board)))
+        waited = client.wait(goal, self.skill_timeout, stop=self._preempt)
+        if waited == STOPPED:
+            client.cancel(goal)
+            raise RunPreempted("preempted")
+        if waited != ENDED:
+            goal.cancel()
+            raise RunAborted(f"skill '{skill}' did not finish within {self.skill_timeout:g} s "
+                             "(its server may have died)")
+        state, result = client.outcome(goal)
         if state == GoalStatus.LOST:
             raise RunAborted(f"skill '{skill}': its server lost the goal (it died or restarted)")
         if state != GoalStatus.SUCCEEDED or result is None:

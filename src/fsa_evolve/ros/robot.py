@@ -28,7 +28,6 @@ import threading
 import time
 from typing import Any, Callable, Sequence
 
-import actionlib
 import numpy as np
 import rospy
 import tf2_ros
@@ -38,6 +37,7 @@ from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 from visualization_msgs.msg import MarkerArray
 
 from fsa_evolve.drake.robot_skills import RobotLost, Seen
+from fsa_evolve.ros.goals import ENDED, GoalClient
 
 
 def _matrix(q: Any) -> np.ndarray:
@@ -69,7 +69,7 @@ class RosRobot:
         self.torso_pub = rospy.Publisher(p["torso_command"], JointTrajectory, queue_size=10)
         self.gripper_pub = rospy.Publisher(p["gripper_command"], JointTrajectory, queue_size=10)
         self.request_pub = rospy.Publisher(p["detection_request"], Empty, queue_size=10)
-        self.move_base_client: actionlib.SimpleActionClient | None = None
+        self.move_base_client: GoalClient | None = None
 
     def _on_joints(self, msg: JointState) -> None:
         with self._lock:
@@ -207,9 +207,9 @@ class RosRobot:
 
         action = str(self.p["move_base_action"])
         if self.move_base_client is None:
-            self.move_base_client = actionlib.SimpleActionClient(action, MoveBaseAction)
+            self.move_base_client = GoalClient(action, MoveBaseAction, silence=None)
         client = self.move_base_client
-        if not client.wait_for_server(rospy.Duration(float(self.p["state_timeout"]))):
+        if not client.wait_for_server(float(self.p["state_timeout"])):
             raise RobotLost(f"move_base: no action server at '{action}' (is move_base running?)")
         try:
             before = self._base()
@@ -220,19 +220,19 @@ class RosRobot:
         goal.target_pose.header.stamp = rospy.Time.now()
         goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = dx, dy
         goal.target_pose.pose.orientation.w = 1.0
-        client.send_goal(goal)
+        handle = client.send(goal)
         deadline = time.monotonic() + float(self.p["move_base_timeout"])
-        while not client.wait_for_result(rospy.Duration(0.02)):
+        while client.wait(handle, 0.02) != ENDED:
             try:
                 self.check()
                 self._state(self.arm)  # the robot still answers
             except BaseException:
-                client.cancel_goal()
+                handle.cancel()
                 raise
             if time.monotonic() > deadline:
-                client.cancel_goal()
+                handle.cancel()
                 return "failed"
-        if client.get_state() == GoalStatus.SUCCEEDED:
+        if client.outcome(handle)[0] == GoalStatus.SUCCEEDED:
             return "succeeded"
         ended = rospy.Time.now()
         try:  # where the base stopped: a transform newer than the result

@@ -211,11 +211,11 @@ class _Loop:
 
 def driver_main() -> int:
     """A worker's driver node: run the job file's trials, one JSON line each to the results file."""
-    import actionlib
     import rospy
     from std_msgs.msg import String
 
     from fsa_evolve.msg import RunFsaAction, RunFsaGoal
+    from fsa_evolve.ros.goals import ENDED, SILENT, GoalClient
     from fsa_evolve.srv import Referee, ResetWorld
 
     spec, out = sys.argv[1], Path(sys.argv[2])
@@ -228,8 +228,8 @@ def driver_main() -> int:
     reset_robot = rospy.ServiceProxy("/sim_robot/reset", ResetWorld)
     referee = rospy.ServiceProxy("/sim_robot/referee", Referee)
     reset_skills = rospy.ServiceProxy("/skill_server/reset", ResetWorld)
-    client = actionlib.SimpleActionClient("/executive/run", RunFsaAction)
-    if not client.wait_for_server(rospy.Duration(STARTUP_TIMEOUT)):
+    client = GoalClient("/executive/run", RunFsaAction, silence=30.0)  # a dead executive ends the worker
+    if not client.wait_for_server(STARTUP_TIMEOUT):
         print("validate driver: no /executive/run", file=sys.stderr)
         return 1
     for k in job["trials"]:
@@ -237,13 +237,16 @@ def driver_main() -> int:
         reset_robot(job["seed"], k)
         reset_skills(job["seed"], k)
         events.clear()
-        client.send_goal(RunFsaGoal(fsa_path=job["fsa_path"], budget=job["budget"]))
-        if client.wait_for_result(rospy.Duration(job["trial_timeout"])):
-            result = client.get_result()
+        goal = client.send(RunFsaGoal(fsa_path=job["fsa_path"], budget=job["budget"]))
+        waited = client.wait(goal, job["trial_timeout"])
+        result = client.outcome(goal)[1] if waited == ENDED else None
+        if result is not None:
             outcome, steps, reason, trace = result.outcome, result.steps, result.reason, list(result.trace)
+        elif waited == SILENT:
+            print("validate driver: the executive stopped answering", file=sys.stderr)
+            return 1
         else:
-            client.cancel_goal()
-            client.wait_for_result(rospy.Duration(30.0))
+            client.cancel(goal, 30.0)
             outcome, steps, reason, trace = "aborted", 0, f"no result within {job['trial_timeout']} s", []
         report = None
         deadline = time.monotonic() + 60.0
