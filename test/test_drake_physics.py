@@ -55,6 +55,25 @@ def test_a_path_to_a_corner_beyond_the_arm_is_refused_by_the_quick_check_alone()
     assert path is not None and kin.calls[False] == 4 and kin.calls[True] > 1
 
 
+def test_a_push_path_keeps_the_arm_on_one_configuration_and_the_tool_on_its_line() -> None:
+    """A stroke 24 cm left of the base with the table kept 2 cm from the arm: IK from one
+    waypoint to the next once jumped half a radian (the arm's configuration changed between
+    them) and the joints' straight way swung the tool off the line. Every step is now small and
+    every joint midpoint puts the tool on the line."""
+    from fsa_evolve.drake.physics import PUSH_CLEARANCE, cartesian_path
+    from fsa_evolve.drake.reachability import kinematics
+
+    kin = kinematics(TableSpec(near_x=0.47))
+    a, b = np.array([0.46, 0.239, 0.79]), np.array([0.616, 0.239, 0.79])
+    path = cartesian_path(kin, [a, b], [1.0, 0.0, 0.0], clearance=PUSH_CLEARANCE)
+    flat = [q for segment in path for q in segment]
+    assert max(float(np.max(np.abs(qb - qa))) for qa, qb in zip(flat, flat[1:])) <= 0.2  # radians
+    for qa, qb in zip(flat, flat[1:]):
+        p = kin.fk((qa + qb) / 2, frame="base_footprint").translation()
+        along = np.dot(p - a, b - a) / np.dot(b - a, b - a)
+        assert np.linalg.norm(p - (a + along * (b - a))) <= 0.005
+
+
 def test_a_short_push_fails_the_distance_rule() -> None:
     result = simulate_push(0.6, -0.2, distance=0.02, min_move=0.05)
     assert result.outcome == "failed" and "less than 5 cm" in result.reason

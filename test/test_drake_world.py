@@ -66,6 +66,50 @@ def test_a_drake_push_in_reach_moves_the_object_and_a_missed_aim_does_not() -> N
     assert not missed.pushed and missed.pos["object"][0] == pytest.approx(0.60, abs=0.01)
 
 
+def robot_world(robot: tuple[float, float], *things: m.Thing):
+    """The continuous world of a validation trial: the simulated PR2 driven in-process."""
+    from fsa_evolve.drake.robot_sim import RobotSim
+    from fsa_evolve.drake.robot_skills import DirectRobot, RobotWorld
+
+    sim = RobotSim(m.Scenario(robot, things), SURE, np.random.default_rng(0))
+    direct = DirectRobot(sim)
+    return sim, RobotWorld(direct, [t.name for t in things], np.random.default_rng(0),
+                           effort=float(direct.p["gripper_effort"]))
+
+
+def test_a_box_on_the_table_stands_on_its_four_bottom_corners() -> None:
+    """Drake's point contact between two boxes is one point that jumps from corner to corner
+    (a pushed box pivots on it, jams and topples); an item's corner spheres give a box at rest
+    four contacts with the table, one under each bottom corner."""
+    sim, _ = robot_world((0.0, 0.0), m.box("object", 0.6, -0.2))
+    sim.command_gripper(0.0)
+    sim.advance(0.5)
+    plant = sim.plant
+    results = plant.get_contact_results_output_port().Eval(sim.plant_context)
+    under = [results.point_pair_contact_info(i).contact_point() for i in range(results.num_point_pair_contacts())
+             if "object" in {plant.get_body(results.point_pair_contact_info(i).bodyA_index()).name(),
+                             plant.get_body(results.point_pair_contact_info(i).bodyB_index()).name()}]
+    corners = sorted((round(x - 0.6, 2), round(y + 0.2, 2)) for x, y, _ in under)
+    assert corners == [(-0.03, -0.03), (-0.03, 0.03), (0.03, -0.03), (0.03, 0.03)], under
+
+
+def test_a_robot_push_far_right_strokes_its_whole_length_and_the_box_slides_upright() -> None:
+    """A push of a validation trial (robot and box in the world frame, the aim as detected, in
+    the robot's) whose stroke used to end 6 cm early: the palm, 5 mm over the table, met it
+    under the push's load. The box now goes the stroke's length, upright."""
+    aim = (0.627, -0.672)
+    sim, world = robot_world((-0.161, -0.460), m.box("object", 0.466, -1.142))
+    bb: dict = {}
+    assert m.RUN["detect"]((), world, bb, np.random.default_rng(0)) == "succeeded"
+    bb["objects"]["object"] = aim
+    before = sim.poses["object"].translation()[0]
+    distance = m.SPECS["push"].values((0.331,))[0]
+    assert m.RUN["push"]((distance,), world, bb, np.random.default_rng(0)) == "succeeded", world.events
+    moved = sim.poses["object"].translation()[0] - before
+    assert moved == pytest.approx(distance, abs=0.015), world.events
+    assert sim.referee()["tilt_degrees"]["object"] < 5
+
+
 def test_drake_grasp_and_place_stack() -> None:
     w = drake_world(m.box("cube", 0.6, -0.25, (0.05, 0.05, 0.08), mass=0.2),
                     m.box("base", 0.6, -0.05, (0.09, 0.09, 0.06), mass=1.5))

@@ -17,14 +17,14 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from fsa_evolve.drake.pr2 import (FINGERS, Pr2Kinematics, RigidTransform, RotationMatrix, TableSpec, add_pr2,
+from fsa_evolve.drake.pr2 import (CLEARANCE, FINGERS, Pr2Kinematics, RigidTransform, RotationMatrix, TableSpec, add_pr2,
                                   add_table, filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
 from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, KINDS, PUSH_BACKOFF, carry_height,
                                            grip_height, release_height)
 
-from pydrake.geometry import Box, Cylinder  # noqa: E402
+from pydrake.geometry import Box, Cylinder, Sphere  # noqa: E402
 from pydrake.multibody.plant import (AddMultibodyPlant, AddMultibodyPlantSceneGraph, CoulombFriction,  # noqa: E402
                                      MultibodyPlantConfig)
 from pydrake.multibody.tree import JointActuatorIndex, PdControllerGains, SpatialInertia, UnitInertia  # noqa: E402
@@ -38,8 +38,15 @@ GAINS = {"torso_lift_joint": (20000.0, 2000.0), "r_shoulder_pan_joint": (2000.0,
          "r_elbow_flex_joint": (800.0, 60.0), "r_forearm_roll_joint": (300.0, 20.0),
          "r_wrist_flex_joint": (300.0, 20.0), "r_wrist_roll_joint": (100.0, 8.0),
          "r_gripper_l_finger_joint": (500.0, 20.0), "r_gripper_r_finger_joint": (500.0, 20.0)}
+PUSH_CLEARANCE = 0.02  # metres between the arm and the table along a push: at the IK's usual 5 mm the
+# palm, pitched down within the approach's tolerance, rides 5 mm over the table and, deflected by the
+# pushed object, meets it and stops the stroke
+CORNER_RADIUS = 0.002  # metres, the spheres at an item's corners (see Item.corners)
 TIPPED = np.radians(30.0)  # the box's up axis further than this from vertical
 MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means another IK branch
+LINE_TOLERANCE = 0.005  # metres the tool may stray from a path's line between two of its waypoints
+BRIDGE_STEP = 0.2  # radians a joint may move between two waypoints of a path (2.5 cm takes under 0.1)
+BRIDGE_DEPTH = 3  # halvings of a step between two waypoints tried to keep the tool on the line
 PATH_ATTEMPTS = 8  # start poses tried (each with a random restart) before a path is called unreachable
 QUICK_SEEDS = 3  # random restarts (after the nominal pose) of the kinematics-only check of a path's corners
 TOOL_KEY = "@tool"
@@ -82,6 +89,31 @@ class Item(ObjectSpec):
                 (RigidTransform([-d / 2 + t / 2, 0, 0]), Box(t, w, h)),
                 (RigidTransform([0, w / 2 - t / 2, 0]), Box(d, t, h)),
                 (RigidTransform([0, -w / 2 + t / 2, 0]), Box(d, t, h))]
+
+    def corners(self) -> list[np.ndarray]:
+        """Points in the item's frame where it meets a flat surface it stands or lies on: a
+        box's (bag's) eight corners, eight points round each rim of a cylinder (a bottle's
+        body). Drake's point contact between two boxes is one point, the deepest, which jumps
+        from corner to corner: a box on the table rocks, and a pushed box pivots on one
+        corner, jams and topples. Small spheres at these points give it a stable footprint."""
+        d, w, h = self.depth, self.width, self.height
+        if self.kind in ("box", "bag"):
+            return [np.array([sx * d / 2, sy * w / 2, sz * h / 2]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+        radius, low, high = d / 2, -h / 2, (0.2 * h if self.kind == "bottle" else h / 2)
+        angles = np.linspace(0.0, 2 * np.pi, 8, endpoint=False)
+        return [np.array([radius * np.cos(a), radius * np.sin(a), z]) for z in (low, high) for a in angles]
+
+    def register(self, plant: Any, body: Any, name: str, visual: bool) -> None:
+        """The item's collision shapes (with ``CORNER_RADIUS`` spheres at its ``corners``) and,
+        if ``visual``, its visual shapes, on ``body`` of ``plant``."""
+        friction = CoulombFriction(self.friction, self.friction)
+        for k, (X_IS, shape) in enumerate(self.shapes()):
+            plant.RegisterCollisionGeometry(body, X_IS, shape, f"{name}_{k}", friction)
+            if visual:
+                plant.RegisterVisualGeometry(body, X_IS, shape, f"{name}_{k}", [0.2, 0.4, 0.8, 1.0])
+        for k, p in enumerate(self.corners()):
+            plant.RegisterCollisionGeometry(body, RigidTransform(p), Sphere(CORNER_RADIUS), f"{name}_corner{k}",
+                                            friction)
 
     def holds(self, X_WI: RigidTransform, other: "Item", X_WO: RigidTransform) -> bool:
         """Whether ``other`` rests on this item (or, for a bag, inside it), both upright."""
@@ -127,7 +159,7 @@ class PushResult:
 
 
 def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis: Sequence[float],
-                   spacing: float = 0.025) -> list[list[np.ndarray]] | None:
+                   spacing: float = 0.025, clearance: float = CLEARANCE) -> list[list[np.ndarray]] | None:
     """Joint waypoints for the tool along straight lines through ``corners`` (approach ``axis``).
 
     Returns one list per corner: the waypoints every ``spacing`` metres from the previous
@@ -141,7 +173,8 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
     dropped (the PD tracking interpolates across it), but corners must be solved and no two
     waypoints in a row may be missing. When the lines cannot be followed from the first
     corner's IK solution, they are followed backwards from the last corner's, then forwards
-    again from other restarts: ``PATH_ATTEMPTS`` in all.
+    again from other restarts: ``PATH_ATTEMPTS`` in all. Every waypoint keeps ``clearance``
+    metres between bodies that may collide (see ``PUSH_CLEARANCE``).
 
     First, each corner is checked with collisions ignored (``corners_reachable``): the same IK
     with fewer constraints, a few milliseconds against seconds for the full search of a path
@@ -155,10 +188,10 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
         order = list(corners[::-1]) if backward else list(corners)
         seeds = kin.random_seeds(4, rng=rng)
         start = kin.ik(order[0], x_axis_B=axis, angle_tolerance=0.2, seeds=seeds[1:],
-                       initial_guess=None if attempt == 0 else seeds[0][kin.q_index])
+                       initial_guess=None if attempt == 0 else seeds[0][kin.q_index], clearance=clearance)
         if not start.reachable:
             continue
-        path = _path_from(kin, start.q, order, axis, spacing)
+        path = _path_from(kin, start.q, order, axis, spacing, clearance)
         if path is not None:
             return _reversed(path) if backward else path
     return None
@@ -181,9 +214,10 @@ def _reversed(segments: list[list[np.ndarray]]) -> list[list[np.ndarray]]:
 
 
 def _path_from(kin: Pr2Kinematics, q0: np.ndarray, corners: Sequence[Sequence[float]], axis: Sequence[float],
-               spacing: float) -> list[list[np.ndarray]] | None:
+               spacing: float, clearance: float = CLEARANCE) -> list[list[np.ndarray]] | None:
     segments: list[list[np.ndarray]] = [[q0]]
     previous = q0
+    reached = np.asarray(corners[0], dtype=float)  # where the tool is at ``previous``
     missed = 0
     for a, b in zip(corners[:-1], corners[1:]):
         a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
@@ -191,18 +225,46 @@ def _path_from(kin: Pr2Kinematics, q0: np.ndarray, corners: Sequence[Sequence[fl
         segment: list[np.ndarray] = []
         for k in range(1, steps + 1):
             is_corner = k == steps
-            result = kin.ik(a + (b - a) * k / steps, x_axis_B=axis, angle_tolerance=0.2, initial_guess=previous,
-                            stay_near=previous, max_step=MAX_JOINT_STEP * (missed + 1))
+            target = a + (b - a) * k / steps
+            result = kin.ik(target, x_axis_B=axis, angle_tolerance=0.2, initial_guess=previous,
+                            stay_near=previous, max_step=MAX_JOINT_STEP * (missed + 1), clearance=clearance)
             if not result.reachable:
                 missed += 1
                 if is_corner or missed > 1:
                     return None
                 continue
+            between = _bridge(kin, previous, reached, result.q, target, axis, clearance)
+            if between is None:
+                return None
             missed = 0
-            previous = result.q
-            segment.append(result.q)
+            previous, reached = result.q, target
+            segment.extend([*between, result.q])
         segments.append(segment)
     return segments
+
+
+def _bridge(kin: Pr2Kinematics, qa: np.ndarray, pa: np.ndarray, qb: np.ndarray, pb: np.ndarray,
+            axis: Sequence[float], clearance: float, depth: int = BRIDGE_DEPTH) -> list[np.ndarray] | None:
+    """Waypoints to put between ``qa`` (the tool at ``pa``) and ``qb`` (at ``pb``) so that the
+    joints, moving straight from each to the next, keep the tool on the line: none when no
+    joint moves more than ``BRIDGE_STEP`` and their midpoint is within ``LINE_TOLERANCE`` of
+    the line's; None when no IK solution on the line does within ``depth`` halvings. Two
+    solutions of neighbouring poses may lie on either side of a change of the arm's
+    configuration: the joints' straight way from one to the other then swings the tool off the
+    line, and into the object it pushes."""
+    pm = (pa + pb) / 2
+    if np.max(np.abs(qb - qa)) <= BRIDGE_STEP and \
+            np.linalg.norm(kin.fk((qa + qb) / 2, frame="base_footprint").translation() - pm) <= LINE_TOLERANCE:
+        return []
+    if depth == 0:
+        return None
+    middle = kin.ik(pm, x_axis_B=axis, angle_tolerance=0.2, initial_guess=qa, stay_near=qa, max_step=MAX_JOINT_STEP,
+                    clearance=clearance)
+    if not middle.reachable:
+        return None
+    left = _bridge(kin, qa, pa, middle.q, pm, axis, clearance, depth - 1)
+    right = None if left is None else _bridge(kin, middle.q, pm, qb, pb, axis, clearance, depth - 1)
+    return None if right is None else [*left, middle.q, *right]
 
 
 def _follow(schedule: list[tuple[float, np.ndarray, float]], segment: list[np.ndarray], opening: float,
@@ -246,10 +308,7 @@ class Scene:
         bodies = {}
         for name, item in boxes.items():
             body = plant.AddRigidBody(name, plant.AddModelInstance(name), item.inertia())
-            for k, (X_IS, shape) in enumerate(item.shapes()):
-                plant.RegisterCollisionGeometry(body, X_IS, shape, f"{name}_{k}",
-                                                CoulombFriction(item.friction, item.friction))
-                plant.RegisterVisualGeometry(body, X_IS, shape, f"{name}_{k}", [0.2, 0.4, 0.8, 1.0])
+            item.register(plant, body, name, visual=True)
             bodies[name] = body
         plant.set_gravity_enabled(model, False)
         for i in range(plant.num_actuators()):  # GetJointActuatorIndices(model) is empty before Finalize
@@ -353,7 +412,7 @@ def simulate_push(
     p_contact, axis = tool_target("push", *(aim or (x, y)), table, obj)
     start = np.array(p_contact) - [PUSH_BACKOFF, 0.0, 0.0]
     end = np.array(p_contact) + [distance + 0.01, 0.0, 0.0]
-    path = cartesian_path(kin, [start, end], axis)
+    path = cartesian_path(kin, [start, end], axis, clearance=PUSH_CLEARANCE)
     if path is None:
         return PushResult("unreachable", "no collision-free IK path for the push",
                           wall_seconds=time.perf_counter() - started)

@@ -225,10 +225,12 @@ class Pr2Kinematics:
         initial_guess: np.ndarray | None = None,
         stay_near: np.ndarray | None = None,
         max_step: float | None = None,
+        clearance: float = CLEARANCE,
     ) -> IkResult:
         """Joints that put the tool at ``p_BT``, its x axis (the approach) along ``x_axis_B``
         within ``angle_tolerance``, or its whole orientation at ``R_BT``. With ``stay_near``
-        and ``max_step``, no joint may move further than ``max_step`` from ``stay_near``."""
+        and ``max_step``, no joint may move further than ``max_step`` from ``stay_near``.
+        ``clearance``: metres kept between any two bodies that may collide."""
         plant = self.plant
         ik = InverseKinematics(plant, self.plant_context, with_joint_limits=True)
         q = ik.q()
@@ -263,7 +265,7 @@ class Pr2Kinematics:
         if check_collisions and avoid_collisions:
             # Search among collision-free poses, not only filter afterwards: otherwise the answer
             # depends on which local solution the restarts happen to land on.
-            ik.AddMinimumDistanceLowerBoundConstraint(CLEARANCE, 0.05)
+            ik.AddMinimumDistanceLowerBoundConstraint(clearance, clearance + 0.045)
         reason = "no IK solution"
         guesses = [nominal, *seeds]
         if initial_guess is not None:  # e.g. the previous waypoint of a path, for continuity

@@ -158,9 +158,7 @@ class RobotSim:
         self.bodies = {}
         for name, thing in self.items.items():
             body = plant.AddRigidBody(name, plant.AddModelInstance(name), thing.inertia())
-            for k, (X_IS, shape) in enumerate(thing.shapes()):
-                plant.RegisterCollisionGeometry(body, X_IS, shape, f"{name}_{k}",
-                                                CoulombFriction(thing.friction, thing.friction))
+            thing.register(plant, body, name, visual=False)
             self.bodies[name] = body
         plant.set_gravity_enabled(model, False)
         for i in range(plant.num_actuators()):

@@ -32,8 +32,8 @@ from typing import Iterator, Protocol, Sequence
 
 import numpy as np
 
-from fsa_evolve.drake.physics import TIPPED, Item, _path_from, _tilt, cartesian_path
-from fsa_evolve.drake.pr2 import RigidTransform, RotationMatrix, TableSpec
+from fsa_evolve.drake.physics import PUSH_CLEARANCE, TIPPED, Item, _path_from, _tilt, cartesian_path
+from fsa_evolve.drake.pr2 import CLEARANCE, RigidTransform, RotationMatrix, TableSpec
 from fsa_evolve.drake.reachability import APPROACH_TOLERANCE, IK_SEEDS, ObjectSpec, kinematics, tool_target
 from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, MIN_PUSH, RobotSim, table_seen
 from fsa_evolve.errors import FsaEvolveError
@@ -163,8 +163,8 @@ class RobotWorld:
                           seeds=kin.random_seeds(IK_SEEDS, rng=self.ik_rng)).reachable
 
     def _path(self, corners: list[list[float]], axis: list[float], speeds: Sequence[float],
-              after: Sequence[Sequence[float]] = (), way_in: bool = True, dwell: float = 0.0
-              ) -> tuple[list[float], np.ndarray, list[float]] | None:
+              after: Sequence[Sequence[float]] = (), way_in: bool = True, dwell: float = 0.0,
+              clearance: float = CLEARANCE) -> tuple[list[float], np.ndarray, list[float]] | None:
         """A trajectory (times, joint points) from the arm's joints along ``corners`` and then
         ``after``, and the time each of ``corners`` is reached; None if IK finds no path.
 
@@ -173,17 +173,18 @@ class RobotWorld:
         back up from it, and the arm goes there in joint space (``JOINT_SPEED``); ``after``
         continues from the last.
         Straight lines run at ``speeds[i]`` into corner ``i + 1`` (of ``corners``, then ``after``).
+        Every waypoint keeps ``clearance`` metres between the arm and the table.
         """
         now = self.robot.arm_joints()
         with self._timed("plan"):
             kin = kinematics(self.table())
-            path = cartesian_path(kin, corners, axis)
+            path = cartesian_path(kin, corners, axis, clearance=clearance)
             if path is None:
                 return None
             above = [corners[0][0], corners[0][1], corners[0][2] + CLEARANCE_ABOVE]
-            way_in = _path_from(kin, path[0][0], [corners[0], above], axis, 0.025) if way_in else None
+            way_in = _path_from(kin, path[0][0], [corners[0], above], axis, 0.025, clearance) if way_in else None
             if after:
-                way_out = _path_from(kin, path[-1][-1], [corners[-1], *after], axis, 0.025)
+                way_out = _path_from(kin, path[-1][-1], [corners[-1], *after], axis, 0.025, clearance)
                 if way_out is not None:
                     path = path + way_out[1:]
         down = [q for segment in way_in for q in segment][::-1][:-1] if way_in is not None else []
@@ -220,7 +221,8 @@ class RobotWorld:
         end = np.add(contact, [distance + 0.01, 0.0, 0.0])
         back = end - [0.05, 0.0, 0.0]
         plan = self._path([list(start), list(end)], axis, (PUSH_SPEED, SPEED, SPEED),
-                          after=[list(back), list(back + [0, 0, CLEARANCE_ABOVE])], dwell=PUSH_DWELL)
+                          after=[list(back), list(back + [0, 0, CLEARANCE_ABOVE])], dwell=PUSH_DWELL,
+                          clearance=PUSH_CLEARANCE)
         if plan is None:
             self.events.append("push: no collision-free IK path")
             return "failed"
