@@ -107,6 +107,47 @@ def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endles
     assert summary["resumed"] and summary["seconds_before"] == clocks[1] < summary["seconds"]
 
 
+def _gone_within(processes: list, timeout: float) -> list:
+    """The processes of ``processes`` still alive after up to ``timeout`` seconds."""
+    import psutil
+
+    _, alive = psutil.wait_procs(processes, timeout=timeout)
+    return [p for p in alive if p.is_running() and p.status() != psutil.STATUS_ZOMBIE]
+
+
+def test_a_killed_or_terminated_run_leaves_no_worker_behind_and_resumes(tmp_path, endless_config,
+                                                                       reference_run) -> None:
+    """Only the command's own process is signalled (as a shell's kill does): after SIGKILL its
+    pool's workers, the forkserver and the resource tracker end too; SIGTERM stops the run as
+    Ctrl-C does, status 130 and the checkpoint kept. The run then resumes to the result of one
+    uninterrupted run."""
+    import psutil
+
+    out = tmp_path / "run"
+    for at_least, sig, extra in ((2, signal.SIGKILL, ()), (6, signal.SIGTERM, ("--resume",))):
+        proc = _start(out, endless_config, "--workers", "2", *extra)
+        try:
+            _wait_for_generation(out, at_least, proc)
+            family = psutil.Process(proc.pid).children(recursive=True)
+            assert len(family) >= 4, family  # two workers, the forkserver, the resource tracker
+            os.kill(proc.pid, sig)
+            _, err = proc.communicate(timeout=60)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=30)
+        assert _gone_within(family, 20) == []
+        if sig == signal.SIGKILL:
+            assert proc.returncode == -signal.SIGKILL
+        else:
+            assert proc.returncode == 130, err
+            assert err.strip().splitlines() == [f"fsa-evolve: interrupted; the last checkpoint is {out / 'checkpoint.json'}."
+                                                f" Continue with the same arguments and --out {out} --resume"], err
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
+        check=True)
+    assert outputs(out) == outputs(reference_run)
+
+
 @pytest.mark.slow
 def test_twelve_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_path, endless_config,
                                                                           reference_run) -> None:

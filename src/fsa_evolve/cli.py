@@ -12,7 +12,9 @@ import argparse
 import importlib.util
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import NoReturn, Sequence
@@ -202,9 +204,15 @@ def _guard_main_script() -> None:
         main_module.__spec__ = importlib.util.find_spec(__name__)
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     _guard_main_script()
     args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _interrupt)  # a kill stops a run as Ctrl-C does: checkpoint kept, workers gone
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
                 "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
@@ -217,6 +225,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f"{exc.filename}: " if exc.filename else ""
         print(f"fsa-evolve: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"\nfsa-evolve {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 def evolve_main(argv: Sequence[str] | None = None) -> int:

@@ -17,7 +17,10 @@ from __future__ import annotations
 import concurrent.futures
 import functools
 import multiprocessing
+import os
 import signal
+import threading
+import time
 from typing import Callable, Iterable, Iterator, Protocol, Sequence, TypeVar
 
 from fsa_evolve.errors import InputError
@@ -53,9 +56,37 @@ class SerialExecutor:
         self.close()
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C is the parent's to handle: it stops the pool and keeps the last checkpoint.
+PARENT_POLL = 0.5  # seconds between a pool worker's looks at the process that started the pool
+
+
+def _worker_start(parent: int, born: float) -> None:
+    """A pool worker's start: Ctrl-C is the parent's to handle (it stops the pool and keeps the
+    last checkpoint), and the worker ends when the parent is gone however it ended. A killed
+    parent leaves its workers waiting on a queue whose writing end they hold themselves, and
+    every worker holds the forkserver's lifeline: without this all of them would stay."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threading.Thread(target=_end_with, args=(parent, born), name="end-with-parent", daemon=True).start()
+
+
+def _end_with(parent: int, born: float) -> None:
+    import psutil
+
+    while True:
+        time.sleep(PARENT_POLL)
+        try:
+            process = psutil.Process(parent)
+            alive = process.create_time() == born and process.status() != psutil.STATUS_ZOMBIE
+        except psutil.Error:
+            alive = False
+        if not alive:
+            os._exit(1)
+
+
+def _identity() -> tuple[int, float]:
+    import psutil
+
+    me = psutil.Process()
+    return me.pid, me.create_time()
 
 
 class ProcessPoolExecutor:
@@ -66,7 +97,8 @@ class ProcessPoolExecutor:
         self._pool = concurrent.futures.ProcessPoolExecutor(
             max_workers=workers,
             mp_context=multiprocessing.get_context("forkserver"),
-            initializer=_ignore_sigint,
+            initializer=_worker_start,
+            initargs=_identity(),
         )
 
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
@@ -79,11 +111,20 @@ class ProcessPoolExecutor:
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
 
+    def terminate(self) -> None:
+        """Stop now: the workers are killed, not waited for (after Ctrl-C or a SIGTERM)."""
+        for process in list((self._pool._processes or {}).values()):
+            process.kill()
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
     def __enter__(self) -> "ProcessPoolExecutor":
         return self
 
-    def __exit__(self, *exc: object) -> None:
-        self.close()
+    def __exit__(self, kind: type | None, *exc: object) -> None:
+        if kind is not None and issubclass(kind, KeyboardInterrupt):
+            self.terminate()
+        else:
+            self.close()
 
 
 class _ByValue:
