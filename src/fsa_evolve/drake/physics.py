@@ -42,6 +42,7 @@ PUSH_CLEARANCE = 0.02  # metres between the arm and the table along a push: at t
 # palm, pitched down within the approach's tolerance, rides 5 mm over the table and, deflected by the
 # pushed object, meets it and stops the stroke
 CORNER_RADIUS = 0.002  # metres, the spheres at an item's corners (see Item.corners)
+CORNER_DROP = 0.001  # metres those spheres reach beyond the item's bottom and top
 TIPPED = np.radians(30.0)  # the box's up axis further than this from vertical
 MAX_JOINT_STEP = 0.5  # radians between consecutive waypoints; more means another IK branch
 LINE_TOLERANCE = 0.005  # metres the tool may stray from a path's line between two of its waypoints
@@ -91,17 +92,20 @@ class Item(ObjectSpec):
                 (RigidTransform([0, -w / 2 + t / 2, 0]), Box(d, t, h))]
 
     def corners(self) -> list[np.ndarray]:
-        """Points in the item's frame where it meets a flat surface it stands or lies on: a
-        box's (bag's) eight corners, eight points round each rim of a cylinder (a bottle's
-        body). Drake's point contact between two boxes is one point, the deepest, which jumps
-        from corner to corner: a box on the table rocks, and a pushed box pivots on one
-        corner, jams and topples. Small spheres at these points give it a stable footprint."""
-        d, w, h = self.depth, self.width, self.height
+        """Centres, in the item's frame, of the ``CORNER_RADIUS`` spheres on which it stands
+        (and lies): at a box's (bag's) eight corners, at eight points round each rim of a
+        cylinder (a bottle's body), each flush with the item's sides and ``CORNER_DROP`` beyond
+        its bottom and top. Drake's point contact between two boxes is one point, the deepest,
+        which jumps from corner to corner: a box on the table rocks, and a pushed box pivots on
+        one corner, jams and topples. On the spheres it stands on four points, and a gripper's
+        fingers still meet its sides, not the spheres."""
+        r = CORNER_RADIUS
+        d, w, z = self.depth / 2 - r, self.width / 2 - r, self.height / 2 - r + CORNER_DROP
         if self.kind in ("box", "bag"):
-            return [np.array([sx * d / 2, sy * w / 2, sz * h / 2]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
-        radius, low, high = d / 2, -h / 2, (0.2 * h if self.kind == "bottle" else h / 2)
+            return [np.array([sx * d, sy * w, sz * z]) for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]
+        high = 0.2 * self.height + CORNER_DROP - r if self.kind == "bottle" else z
         angles = np.linspace(0.0, 2 * np.pi, 8, endpoint=False)
-        return [np.array([radius * np.cos(a), radius * np.sin(a), z]) for z in (low, high) for a in angles]
+        return [np.array([d * np.cos(a), d * np.sin(a), height]) for height in (-z, high) for a in angles]
 
     def register(self, plant: Any, body: Any, name: str, visual: bool) -> None:
         """The item's collision shapes (with ``CORNER_RADIUS`` spheres at its ``corners``) and,
