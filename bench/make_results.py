@@ -469,13 +469,32 @@ def worlds_why(t: dict[str, Any]) -> str:
     return "the robot's account names no failure" if t["ros"] else "the last skill failed"
 
 
+PUSH_FIXES_DATE = "2026-12-22"  # the Drake world's pushes: the palm 2 cm clear, corner spheres, IK across configurations
+
+
+def calibration_age() -> str:
+    """Whether the calibration files predate the Drake world's push fixes (then the symbolic
+    column, and the world the shipped FSAs were evolved in, is the world they measured)."""
+    import yaml
+
+    dates = {name: str(yaml.safe_load((ROOT / "config" / "calibration" / name).read_text())["provenance"]["date"])
+             for name in ("reach.yaml", "stack.yaml")}
+    if all(date >= PUSH_FIXES_DATE for date in dates.values()):
+        return "The calibration files were measured on the Drake world of these runs."
+    return ("The calibration files (" + ", ".join(f"`config/calibration/{n}` of {d}" for n, d in dates.items())
+            + ") were measured before the Drake world's pushes kept the palm 2 cm from the table, stood items "
+              "on corner spheres and solved IK between waypoints across a change of the arm's configuration: the "
+              "symbolic column is the world they measured, the one the shipped FSAs were evolved in.")
+
+
 def worlds_section() -> list[str]:
     lines = ["## The shipped FSAs in three worlds", "",
              "`python bench/three_worlds.py --fsa FSA`: the same scenarios (drawn with a seed no run tuned on) "
              "in the calibrated symbolic world, in the continuous Drake world in-process (one simulation per "
              "trial, the robot's own skills driving it) and through ROS on the simulated PR2 "
              "(`drake_robot.py`, the executive and the skill servers). Pairs are compared trial by trial with "
-             "the exact two-sided McNemar test (the trials one world wins and the other loses).", ""]
+             "the exact two-sided McNemar test (the trials one world wins and the other loses).", "",
+             calibration_age(), ""]
     body, split = [], []
     for task in ROS_TASKS:
         name = f"worlds-{task}.json"

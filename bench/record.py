@@ -33,11 +33,13 @@ def machine() -> dict:
 
 
 def commit() -> str:
-    """The commit the work tree is at, with ``+changes`` if it differs from it."""
+    """The commit the work tree is at, with ``+changes`` if it differs from it (result files
+    aside: a bench that writes one leaves the code that the next one measures unchanged)."""
     try:
         head = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=ROOT, capture_output=True, text=True,
                               check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT,
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                ":(exclude)bench/results"], cwd=ROOT,
                                capture_output=True, text=True, check=True).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
