@@ -243,7 +243,7 @@ def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_p
         for number in (1, 2):
             done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH)], env=env, capture_output=True,
                                   text=True, timeout=120, start_new_session=True)
-            assert "aborted after 0 step(s)" in done.stdout, done.stdout + done.stderr
+            assert done.returncode == 2 and "aborted after 0 step(s)" in done.stderr, done.stdout + done.stderr
             wait_for(lambda: page.find_element("id", "run-number").text == str(number)
                      and page.find_element("id", "run-outcome").text == "aborted", 30, f"run {number} aborted")
             assert page.find_element("id", "run-reason").text == \
