@@ -146,9 +146,11 @@ def whole_command(generations: int, population: int, seed: int) -> dict[str, Any
         cfg.write_text(f"population: {population}\ngenerations: {generations}\ntrials: 1\ntarget_fitness: null\n"
                        "stall_generations: null\n")
         started = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "fsa_evolve", "evolve", "--task", "stack", "--seed", str(seed),
-                        "--config", str(cfg), "--out", str(Path(tmp) / "run")], check=True, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
+        args = [sys.executable, "-m", "fsa_evolve", "evolve", "--task", "stack", "--seed", str(seed),
+                "--config", str(cfg), "--out", str(Path(tmp) / "run")]
+        done = subprocess.run(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        if done.returncode not in (0, 1):  # 1: the run ended and its best FSA solved no confirmation scenario
+            raise subprocess.CalledProcessError(done.returncode, args)
         seconds = time.perf_counter() - started
     return {"seconds": round(seconds, 2), "evaluations_per_s": round(population * generations / seconds, 1)}
 

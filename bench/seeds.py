@@ -32,7 +32,9 @@ def evolve(task: str, seed: int, run: Path, config: str | None = None) -> Path:
     if (run / "checkpoint.json").is_file():
         args.append("--resume")
     with open(run.parent / f"{run.name}.log", "w") as log:
-        subprocess.run(args, stdout=log, stderr=subprocess.STDOUT, check=True)
+        done = subprocess.run(args, stdout=log, stderr=subprocess.STDOUT)
+    if done.returncode not in (0, 1):  # 1: the run ended, its best FSA succeeding on no confirmation scenario
+        raise subprocess.CalledProcessError(done.returncode, args)
     return run
 
 

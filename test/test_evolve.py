@@ -107,6 +107,38 @@ def test_a_run_killed_twice_resumes_to_the_uninterrupted_result(tmp_path, endles
     assert summary["resumed"] and summary["seconds_before"] == clocks[1] < summary["seconds"]
 
 
+def test_a_run_directory_in_use_refuses_a_second_writer_until_its_run_dies(tmp_path, endless_config,
+                                                                           reference_run) -> None:
+    """Two resumes of one directory would write its generations twice: the second is refused while
+    the first lives, and the kernel frees the directory the moment the first is killed."""
+    out = tmp_path / "run"
+    first = _start(out, endless_config)
+    try:
+        _wait_for_generation(out, 3, first)
+        for extra in (("--resume",), ()):
+            second = cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out),
+                         *extra)
+            assert_one_line_error(second, str(out), f"another process (pid {first.pid}) is writing this run "
+                                  "directory")
+        os.killpg(first.pid, signal.SIGKILL)
+    finally:
+        first.wait(timeout=30)
+    cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume",
+        check=True)
+    assert outputs(out) == outputs(reference_run)
+    lines = (out / "stats.jsonl").read_text().splitlines()
+    assert [json.loads(line)["generation"] for line in lines] == list(range(len(lines)))
+
+
+def test_an_evolution_that_finds_nothing_says_so_and_exits_1(tmp_path) -> None:
+    done = cli("evolve", "--task", "stack", "--generations", "1", "--population", "4", "--trials", "1",
+               "--out", str(tmp_path / "run"))
+    assert done.returncode == 1, (done.returncode, done.stderr)
+    assert "confirmed on" not in done.stdout
+    assert "not confirmed: the best FSA" in done.stderr and "succeeded on none of 100 fresh scenarios" in done.stderr
+    assert json.loads((tmp_path / "run" / "summary.json").read_text())["confirmation"]["successes"] == 0
+
+
 def _gone_within(processes: list, timeout: float) -> list:
     """The processes of ``processes`` still alive after up to ``timeout`` seconds."""
     import psutil
@@ -261,6 +293,11 @@ def test_without_out_each_run_gets_a_new_directory(tmp_path) -> None:
     (["evolve", "--population", "0"], ["--population", "below 1"]),
     (["evolve", "--seed", "-3"], ["--seed", "negative"]),
     (["evolve", "--workers", "many"], ["--workers", "'many' is not a number of workers"]),
+    (["evolve", "--workers", "1000000"], ["--workers", f"1,000,000 processes on a {os.cpu_count()}-core machine; "
+                                          f"at most {4 * os.cpu_count()} (4 per core)"]),
+    (["evolve", "--workers", "local:1000000"], ["--workers", "1,000,000 processes"]),
+    (["evolve", "--population", "1000000000"], ["--population", "1,000,000,000 is above the cap of 100,000"]),
+    (["evolve", "--trials", "100001"], ["--trials", "100,001 is above the cap of 100,000"]),
     (["evolve", "--task", "juggle"], ["--task", "unknown task 'juggle'; tasks: grasp"]),
     (["evolve", "--resume"], ["--resume", "--out"]),
     (["evolve", "--population", "2", "--generations", "1"], ["elitism 2 must be below population 2"]),
@@ -275,6 +312,7 @@ def test_bad_arguments_are_one_line_and_status_2(tmp_path, args, fragments) -> N
 @pytest.mark.parametrize("text, fragments", [
     ("popluation: 5\n", ["popluation", "unknown key 'popluation'; keys:"]),
     ("trials: 2.5\n", ["trials", "not a whole number"]),
+    ("max_states: 5000\n", ["max_states", "5,000 is above the cap of 1,000"]),
     ("p_crossover: 1.5\n", ["p_crossover", "not a probability"]),
     ("selection: lottery\n", ["selection", "tournament, roulette"]),
     ("[1, 2]\n", ["a config is a mapping"]),
@@ -288,8 +326,8 @@ def test_a_bad_config_file_is_one_line(tmp_path, text, fragments) -> None:
 
 def test_the_shipped_config_file_loads(tmp_path) -> None:
     root = Path(__file__).resolve().parents[1]
-    done = cli("evolve", "--task", "grasp", "--config", str(root / "config" / "grasp.yaml"), "--generations", "2",
-               "--population", "10", "--out", str(tmp_path / "r"), check=True)
+    done = cli("evolve", "--task", "grasp", "--config", str(root / "config" / "grasp.yaml"), "--generations", "10",
+               "--population", "20", "--out", str(tmp_path / "r"), check=True)
     assert "evolved an FSA" in done.stdout
     # the hint names the launch file's real arguments and an absolute path
     launch = (root / "launch" / "executive.launch").read_text()

@@ -23,6 +23,7 @@ episode) -> (fitness, success)`` is minimised: 0 is a clean success.
 
 from __future__ import annotations
 
+import contextlib
 import time
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -76,21 +77,23 @@ def evolve(task: TaskRef, *, seed: int = 1, config: EvolutionConfig | Mapping[st
     task = as_task(task)
     settings = _config(task, config)
     target = None if out is None else Path(out)
-    if target is not None:
-        rundir.prepare(target, resume=False, hint="give another out")
-    with make_executor(workers, scheduler) as executor:
-        engine = Engine(task, settings, seed=seed, executor=executor, reporters=reporters)
+    with contextlib.ExitStack() as stack:
         if target is not None:
-            rundir.attach(engine, target, progress=progress)
-        elif progress:
-            from fsa_evolve.reporters import ProgressReporter
+            stack.enter_context(rundir.claimed(target, flag="out"))
+            rundir.prepare(target, resume=False, hint="give another out")
+        with make_executor(workers, scheduler) as executor:
+            engine = Engine(task, settings, seed=seed, executor=executor, reporters=reporters)
+            if target is not None:
+                rundir.attach(engine, target, progress=progress)
+            elif progress:
+                from fsa_evolve.reporters import ProgressReporter
 
-            engine.reporters.insert(0, ProgressReporter(settings.generations))
-        started = time.perf_counter()
-        result = engine.run()
-        seconds = time.perf_counter() - started
-    if target is not None:
-        rundir.finish(target, task, result, seconds, resumed=False)
+                engine.reporters.insert(0, ProgressReporter(settings.generations))
+            started = time.perf_counter()
+            result = engine.run()
+            seconds = time.perf_counter() - started
+        if target is not None:
+            rundir.finish(target, task, result, seconds, resumed=False)
     return result
 
 

@@ -265,32 +265,38 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("--resume", "name the run directory to continue with --out")
     out = Path(args.out) if args.out else rundir.new_run_dir(task.name, args.seed)
-    checkpoint = rundir.prepare(out, resume=args.resume)
-    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
-        engine = Engine(task, config, seed=args.seed, executor=executor)
-        state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
-        clock = rundir.attach(engine, out, progress=True)
-        if args.ros:
-            from fsa_evolve.ros.status import RosStatusReporter
+    with rundir.claimed(out):
+        checkpoint = rundir.prepare(out, resume=args.resume)
+        with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
+            engine = Engine(task, config, seed=args.seed, executor=executor)
+            state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
+            clock = rundir.attach(engine, out, progress=True)
+            if args.ros:
+                from fsa_evolve.ros.status import RosStatusReporter
 
-            engine.reporters.append(RosStatusReporter(task=task.name, seed=args.seed,
-                                                      generations=config.generations,
-                                                      population=config.population, specs=task.all_skills.specs))
-        try:
-            result = engine.run(state)
-        except KeyboardInterrupt:
-            print(f"\nfsa-evolve: interrupted; the last checkpoint is {checkpoint}. Continue with the "
-                  f"same arguments and --out {out} --resume", file=sys.stderr)
-            return EXIT_INTERRUPTED
-        seconds = clock.seconds()
-    summary, pictures = rundir.finish(out, task, result, seconds, resumed=args.resume, seconds_before=clock.before)
+                engine.reporters.append(RosStatusReporter(task=task.name, seed=args.seed,
+                                                          generations=config.generations,
+                                                          population=config.population, specs=task.all_skills.specs))
+            try:
+                result = engine.run(state)
+            except KeyboardInterrupt:
+                print(f"\nfsa-evolve: interrupted; the last checkpoint is {checkpoint}. Continue with the "
+                      f"same arguments and --out {out} --resume", file=sys.stderr)
+                return EXIT_INTERRUPTED
+            seconds = clock.seconds()
+        summary, pictures = rundir.finish(out, task, result, seconds, resumed=args.resume, seconds_before=clock.before)
     c = summary["confirmation"]
     low, high = c["success_rate_ci95"]
     best = out / "best.yaml"
     print(f"evolved an FSA for task '{task.name}': {result.generations} generations "
           f"(stopped: {result.stop_reason}), {result.evaluations} evaluations, {seconds:.1f} s")
-    print(f"confirmed on {c['trials']} fresh scenarios: {c['success_rate']:.0%} success "
-          f"(95 % CI {low:.0%} to {high:.0%}), {len(result.best)} states")
+    if c["successes"]:
+        print(f"confirmed on {c['trials']} fresh scenarios: {c['success_rate']:.0%} success "
+              f"(95 % CI {low:.0%} to {high:.0%}), {len(result.best)} states")
+    else:
+        print(f"not confirmed: the best FSA ({len(result.best)} states) succeeded on none of {c['trials']} fresh "
+              f"scenarios (95 % CI {low:.0%} to {high:.0%}); more generations or a larger population may find "
+              "one", file=sys.stderr)
     t = summary.get("stop_test")
     if t is not None and result.stop_reason == "target":
         print(f"stop test: {t['successes']}/{t['trials']} fresh scenarios; an FSA at {t['floor']:.0%} success or "
@@ -303,7 +309,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     print(f"  fsa-evolve evaluate {best} --trials 500")
     print(f"  roslaunch fsa_evolve executive.launch fsa:={best.resolve()} task:={task.name}"
           "   # run it on the executive against symbolic skill servers")
-    return 0
+    return 0 if c["successes"] else 1
 
 
 # --- evaluate, show, tasks --------------------------------------------------------------------
@@ -351,8 +357,11 @@ def _declared_specs(document: dict) -> dict[str, SkillSpec]:
         outcomes = tuple(body.get("transitions") or ()) if isinstance(body.get("transitions"), dict) else ()
         params = body.get("params") if isinstance(body.get("params"), list) else []
         if outcomes and all(isinstance(o, str) for o in outcomes):
-            specs[body["skill"]] = SkillSpec(body["skill"], outcomes,
-                                             tuple(ParamSpec(f"p{i}", 0.0, 1.0) for i in range(len(params))))
+            try:
+                specs[body["skill"]] = SkillSpec(body["skill"], outcomes,
+                                                 tuple(ParamSpec(f"p{i}", 0.0, 1.0) for i in range(len(params))))
+            except ValueError:  # a name no skill may have: parse_fsa names it as the file's error
+                continue
     return specs
 
 
@@ -647,7 +656,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     validate = None
     if args.drake:
         from fsa_evolve.drake.validate import validate
-    with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
+    with rundir.claimed(Path(args.out)), make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         report = make_report(args.runs, args.out, trials=args.trials, seed=args.seed, executor=executor,
                              drake_trials=args.drake, validate=validate,
                              progress=lambda run: print(f"  tested {run}", file=sys.stderr))

@@ -17,26 +17,27 @@ from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import read_yaml
 
 
-def _setting(default: Any, kind: str, *, minimum: int | None = None, choices: str = "", optional: bool = False
-             ) -> Any:
+def _setting(default: Any, kind: str, *, minimum: int | None = None, maximum: int | None = None, choices: str = "",
+             optional: bool = False) -> Any:
     """A field with its check beside it: ``kind`` is int, bool, prob (a probability), nonneg (a
     number >= 0), number or choice (a name in the registry ``choices`` of fsa_evolve.operators);
-    a value may be None (off) when its default is, or when ``optional``."""
-    return field(default=default, metadata={"kind": kind, "minimum": minimum, "choices": choices,
+    a value may be None (off) when its default is, or when ``optional``. ``maximum`` caps a size
+    that takes memory or time in proportion, so that a typo is refused before the work starts."""
+    return field(default=default, metadata={"kind": kind, "minimum": minimum, "maximum": maximum, "choices": choices,
                                             "optional": optional or default is None})
 
 
 @dataclass(frozen=True)
 class EvolutionConfig:
-    population: int = _setting(100, "int", minimum=2)
-    generations: int = _setting(200, "int", minimum=1)
+    population: int = _setting(100, "int", minimum=2, maximum=100_000)
+    generations: int = _setting(200, "int", minimum=1, maximum=1_000_000)
     elitism: int = _setting(2, "int", minimum=0)
     selection: str = _setting("tournament", "choice", choices="SELECTIONS")  # or "roulette"
     tournament_size: int = _setting(3, "int", minimum=1)
-    trials: int = _setting(10, "int", minimum=1)  # episodes per evaluation, each on a fresh scenario
-    budget: int = _setting(30, "int", minimum=1)  # steps per episode before the machine ends with 'timeout'
-    initial_states: int = _setting(12, "int", minimum=1)  # random states per initial genome, before pruning
-    max_states: int = _setting(40, "int", minimum=1)
+    trials: int = _setting(10, "int", minimum=1, maximum=100_000)  # episodes per evaluation, each on a fresh scenario
+    budget: int = _setting(30, "int", minimum=1, maximum=100_000)  # steps per episode before the machine ends with 'timeout'
+    initial_states: int = _setting(12, "int", minimum=1, maximum=1_000)  # random states per initial genome, before pruning
+    max_states: int = _setting(40, "int", minimum=1, maximum=1_000)
     mutation: str = _setting("pipeline", "choice", choices="MUTATIONS")  # the operator a child gets
     crossover: str = _setting("subgraph", "choice", choices="CROSSOVERS")  # with p_crossover, before mutation
     p_crossover: float = _setting(0.2, "prob")
@@ -61,8 +62,8 @@ class EvolutionConfig:
     # (fsa_evolve.engine.Engine.fitness), and the best so far is the one that leads now.
     resample: bool = _setting(False, "bool")
     holdout_every: int | None = _setting(10, "int", minimum=1, optional=True)  # re-test the best so far on the fixed
-    holdout_trials: int = _setting(100, "int", minimum=1)  # held-out scenarios every so many generations
-    islands: int = _setting(1, "int", minimum=1)  # populations that evolve apart, the best of each
+    holdout_trials: int = _setting(100, "int", minimum=1, maximum=100_000)  # held-out scenarios every so many generations
+    islands: int = _setting(1, "int", minimum=1, maximum=1_000)  # populations that evolve apart, the best of each
     migration_every: int = _setting(10, "int", minimum=1)  # moving to the next island this often
     restart_after: int | None = _setting(None, "int", minimum=1)  # stalled generations before the
     # population restarts from the best so far: half its mutants, half new random genomes
@@ -84,6 +85,8 @@ def _check(source: str, key: str, value: Any) -> Any:
             raise InputError(source, f"{value!r} is not a whole number", key)
         if value < meta["minimum"]:
             raise InputError(source, f"{value} is below the minimum {meta['minimum']}", key)
+        if meta["maximum"] is not None and value > meta["maximum"]:
+            raise InputError(source, f"{value:,} is above the cap of {meta['maximum']:,}", key)
         return value
     if kind == "bool":
         if not isinstance(value, bool):

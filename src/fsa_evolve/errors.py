@@ -46,3 +46,31 @@ class InputError(FsaEvolveError):
 
 class SkillError(FsaEvolveError):
     """A skill misbehaved at run time (an undeclared outcome, say)."""
+
+
+class UserCodeError(FsaEvolveError):
+    """A function of a user's task (its factory, world, skills or score) raised, or returned what
+    it may not; the message names the task, the function and where in the user's file."""
+
+
+def _user_frame(exc: BaseException) -> str:
+    """`` (file, line N)`` of the innermost frame of ``exc`` outside this package (inside it if
+    none is), or ''."""
+    import os
+    import traceback
+
+    package = os.path.dirname(os.path.abspath(__file__)) + os.sep
+    frames = traceback.extract_tb(exc.__traceback__)
+    outside = [f for f in frames if not os.path.abspath(f.filename).startswith(package)]
+    frame = (outside or frames or [None])[-1]
+    return "" if frame is None else f" ({frame.filename}, line {frame.lineno})"
+
+
+def user_code_error(task: str, function: str, exc: BaseException) -> UserCodeError:
+    """``exc``, raised by ``function`` of task ``task``, as one line; a note a machine added on the
+    way out (the state and skill that ran) is part of it."""
+    notes = getattr(exc, "__notes__", None)
+    doing = notes[0] if notes else function
+    text = " ".join(str(exc).split())[:200]
+    return UserCodeError(f"task '{task}': {doing} raised {type(exc).__name__}"
+                         f"{': ' + text if text else ''}{_user_frame(exc)}")

@@ -17,6 +17,7 @@ from typing import Any, Callable, NamedTuple, Sequence
 
 import numpy as np
 
+from fsa_evolve.errors import FsaEvolveError, UserCodeError, user_code_error
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.runtime import Machine, Plan, compile_fsa
@@ -33,10 +34,33 @@ class Trial:
 
 
 def run_trial(task: Task, compiled: Machine, rng: np.random.Generator, budget: int) -> Trial:
-    world = task.make_world(rng)
-    episode = compiled.run(world, rng=rng, budget=budget, record=False)
-    fitness, success = task.score(world, episode)
-    return Trial(fitness, success, episode.outcome, episode.steps)
+    """One episode; the task's code (world, skills, score) is a boundary: what it raises, or a
+    score that is not a pair (finite fitness, success), ends the run as one UserCodeError."""
+    doing = "make_world"
+    try:
+        world = task.make_world(rng)
+        doing = "a skill"
+        episode = compiled.run(world, rng=rng, budget=budget, record=False)
+        doing = "score"
+        result = task.score(world, episode)
+    except FsaEvolveError:
+        raise
+    except Exception as exc:
+        raise user_code_error(task.name, doing, exc) from None
+    try:
+        fitness, success = result
+        fitness = float(fitness)
+    except (TypeError, ValueError):
+        raise UserCodeError(f"task '{task.name}': score returned {_short(result)}, not a pair "
+                            "(fitness, success)") from None
+    if not math.isfinite(fitness):
+        raise UserCodeError(f"task '{task.name}': score returned the fitness {fitness}, not a finite number")
+    return Trial(fitness, bool(success), episode.outcome, episode.steps)
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return f"{text[:60]}... (a {type(value).__name__})" if len(text) > 60 else f"{text} (a {type(value).__name__})"
 
 
 class Evaluation(NamedTuple):

@@ -205,15 +205,31 @@ class _Chunk:
         return [self.fn(x) for x in items]
 
 
+WORKERS_PER_CORE = 4  # local processes beyond this many per core only share the same cores
+
+
+def max_workers() -> int:
+    """The most local worker processes a command starts: WORKERS_PER_CORE per core of the machine."""
+    return WORKERS_PER_CORE * (os.cpu_count() or 1)
+
+
+def _check_count(text: str, count: int) -> None:
+    if count > max_workers():
+        raise ValueError(f"{text!r}: {count:,} processes on a {os.cpu_count()}-core machine; at most "
+                         f"{max_workers()} ({WORKERS_PER_CORE} per core), or a Dask cluster with --scheduler")
+
+
 def parse_workers(text: str) -> int | str:
     """``--workers``: a number of local processes, or ``local:N`` for a Dask LocalCluster."""
     if text.startswith("local:"):
         count = text[len("local:"):]
         if not count.isdigit() or int(count) < 1:
             raise ValueError(f"{text!r}: local:N needs N of 1 or more")
+        _check_count(text, int(count))
         return text
     if not text.isdigit() or int(text) < 1:
         raise ValueError(f"{text!r} is not a number of workers (1 or more) or local:N")
+    _check_count(text, int(text))
     return int(text)
 
 
@@ -223,14 +239,13 @@ def make_executor(workers: int | str, scheduler: str | None = None
     ``scheduler`` (tcp://HOST:PORT) an existing Dask cluster."""
     if scheduler:
         return DaskExecutor(address=scheduler)
-    if isinstance(workers, str) and workers.startswith("local:"):
-        return DaskExecutor(local_workers=int(workers[len("local:"):]))
     try:
-        count = int(workers)
-    except (TypeError, ValueError):
-        raise InputError("--workers", f"{workers!r} is not a number of workers") from None
-    if count < 1:
-        raise InputError("--workers", f"{count} is below 1")
+        parsed = parse_workers(str(workers))
+    except ValueError as exc:
+        raise InputError("--workers", str(exc)) from None
+    if isinstance(parsed, str):
+        return DaskExecutor(local_workers=int(parsed[len("local:"):]))
+    count = parsed
     return SerialExecutor() if count == 1 else ProcessPoolExecutor(count)
 
 

@@ -4,12 +4,21 @@
 ``checkpoint.json`` (every generation, atomically), ``clock.json`` (wall seconds so far),
 ``best.yaml`` (the best so far, then the confirmed champion), and at the end ``summary.json``,
 ``fitness.png`` and ``best.png``.
+
+A run directory has one writer: ``claimed`` holds an exclusive ``flock`` on its ``.lock`` file
+(which names the holder's pid) for the run's lifetime. The kernel releases it when the process
+ends, however it ends, so a killed run never leaves a stale lock behind, and a second evolve,
+resume or report on the same directory is refused with one line instead of interleaving writes.
 """
 
 from __future__ import annotations
 
+import fcntl
 import json
+import os
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -30,6 +39,31 @@ def new_run_dir(task: str, seed: int, parent: Path = Path("runs")) -> Path:
         if not candidate.exists():
             return candidate
     raise FsaEvolveError(f"{parent}/ is full; name a run directory")
+
+
+LOCK = ".lock"
+
+
+@contextmanager
+def claimed(out: Path, *, flag: str = "--out") -> Iterator[Path]:
+    """``out`` (made if missing) with this process as its only writer until the block ends."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise InputError(str(out), f"cannot be written: {exc.strerror}") from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            raise InputError(str(out), f"another process (pid {holder}) is writing this run directory; "
+                             f"wait for it to end, or give another {flag}") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield out
+    finally:
+        os.close(fd)
 
 
 def prepare(out: Path, *, resume: bool, hint: str = "pass --resume to continue it, or another --out") -> Path:

@@ -245,7 +245,12 @@ class Machine:
             if observer is not None:
                 observer.entering(Step(path, self.source, name, skill, steps + 1))
             if sub is None:
-                outcome = run(values, world, board, rng)
+                try:
+                    outcome = run(values, world, board, rng)
+                except Exception as exc:  # named for whoever reports it: the state and its skill
+                    if not getattr(exc, "__notes__", None):
+                        exc.add_note(f"skill '{skill}' (state '{name}')")
+                    raise
             else:
                 outcome = sub._run(world, board, rng, SUB_BUDGET, False, observer, (*path, name)).outcome
             steps += 1

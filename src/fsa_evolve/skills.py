@@ -7,6 +7,7 @@ declares the same spec runs it: the paper's component replacement.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Iterable, Mapping
 
@@ -16,6 +17,11 @@ from fsa_evolve.errors import SkillError
 
 Outcome = str
 Blackboard = dict[str, Any]
+
+
+def _is_name(text: Any) -> bool:
+    """A skill's or an outcome's name: a non-empty printable string without spaces."""
+    return isinstance(text, str) and text.isprintable() and bool(text) and not any(c.isspace() for c in text)
 
 
 @dataclass(frozen=True)
@@ -28,6 +34,18 @@ class ParamSpec:
     unit: str = ""
     doc: str = ""
     init: float = 1.0  # a new state draws p uniformly from the middle ``init`` share of [0, 1]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.isidentifier():
+            raise ValueError(f"parameter name {self.name!r} is not an identifier")
+        for bound in ("lo", "hi", "init"):
+            value = getattr(self, bound)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"parameter '{self.name}': {bound} {value!r} is not a finite number")
+        if not self.lo < self.hi:
+            raise ValueError(f"parameter '{self.name}': lo {self.lo} is not below hi {self.hi}")
+        if not 0.0 < self.init <= 1.0:
+            raise ValueError(f"parameter '{self.name}': init {self.init} is not in (0, 1]")
 
     def value(self, p: float) -> float:
         return self.lo + (self.hi - self.lo) * p
@@ -43,6 +61,13 @@ class SkillSpec:
     doc: str = ""
 
     def __post_init__(self) -> None:
+        if not _is_name(self.name):
+            raise ValueError(f"skill name {self.name!r} is not a name (printable, no spaces)")
+        if not all(_is_name(o) for o in self.outcomes):
+            raise ValueError(f"skill {self.name!r}: outcomes {self.outcomes!r} are not all names (printable, no spaces)")
+        names = [p.name for p in self.params]
+        if len(set(names)) != len(names):
+            raise ValueError(f"skill {self.name!r} declares a parameter twice: {names}")
         if not self.outcomes:
             raise ValueError(f"skill {self.name!r} declares no outcomes")
         if len(set(self.outcomes)) != len(self.outcomes):

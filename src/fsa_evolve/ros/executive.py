@@ -57,13 +57,19 @@ class RunPreempted(FsaEvolveError):
 def served_specs(get_param: Callable[..., Any], key: str = "/skills") -> dict[str, SkillSpec]:
     """The specs the skill servers put on the parameter server (under ``key``)."""
     raw = get_param(key, {}) or {}
+    if not isinstance(raw, dict):
+        raise InputError(key, f"holds a {type(raw).__name__}, not skill specs by name")
     specs = {}
     for name, d in raw.items():
         if not isinstance(d, dict) or "outcomes" not in d:
             continue
-        params = tuple(ParamSpec(p["name"], float(p["lo"]), float(p["hi"]), p.get("unit", ""))
-                       for p in d.get("params", []))
-        specs[name] = SkillSpec(name, tuple(d["outcomes"]), params, d.get("doc", ""))
+        try:
+            params = tuple(ParamSpec(p["name"], float(p["lo"]), float(p["hi"]), p.get("unit", ""))
+                           for p in d.get("params", []))
+            specs[name] = SkillSpec(name, tuple(d["outcomes"]), params, d.get("doc", ""))
+        except (KeyError, TypeError, ValueError) as exc:
+            what = f"no {exc}" if isinstance(exc, KeyError) else str(exc)
+            raise InputError(f"{key}/{name}", f"not a skill spec: {what}") from None
     return specs
 
 

@@ -51,7 +51,12 @@ class Viewer:
         except (FsaEvolveError, ValueError) as exc:
             rospy.logwarn(f"viewer: cannot draw {msg.fsa}: {exc}")
             return
-        self.view.start_run(msg.fsa, fsa, served_specs(rospy.get_param), stamp=_stamp(msg))
+        try:
+            specs = served_specs(rospy.get_param)
+        except InputError as exc:
+            rospy.logwarn(f"viewer: the skills' parameters are drawn as stored: {exc}")
+            specs = {}
+        self.view.start_run(msg.fsa, fsa, specs, stamp=_stamp(msg))
 
     def _status(self, msg: ExecutiveStatus) -> None:
         self.view.status(state=msg.state, skill=msg.skill, step=msg.step, elapsed=msg.elapsed, running=msg.running,
@@ -64,9 +69,9 @@ class Viewer:
     def _evolution(self, msg: EvolutionStatus) -> None:
         champion = None
         if msg.champion:
-            specs = served_specs(rospy.get_param, f"{self.evolve}/skills")
             source = f"{self.evolve}/status champion"
             try:
+                specs = served_specs(rospy.get_param, f"{self.evolve}/skills")
                 champion = (parse_fsa(check_fsa_document(parse_yaml(msg.champion, source), source), specs,
                                       source=source), specs)
             except InputError as exc:

@@ -11,7 +11,7 @@ from typing import Any, Callable, Mapping, Union
 
 import numpy as np
 
-from fsa_evolve.errors import InputError
+from fsa_evolve.errors import FsaEvolveError, InputError, user_code_error
 from fsa_evolve.fsa import DEFAULT_OUTCOMES, Episode
 from fsa_evolve.skills import SkillLibrary
 
@@ -133,13 +133,22 @@ def _import_task(path: str, source: str, here: str) -> Task:
     except SyntaxError as exc:  # the user's module itself: name its file and line
         raise InputError(str(exc.filename), f"{exc.msg} (in the module of task '{path}')",
                          f"line {exc.lineno}") from None
+    except FsaEvolveError:
+        raise
+    except Exception as exc:  # the module's own code raised as it was imported
+        raise user_code_error(path, f"importing module '{module_name}'", exc) from None
     for part in attribute.split("."):
         if not hasattr(target, part):
             raise InputError(source, f"module '{module_name}' has no '{attribute}'")
         target = getattr(target, part)
     if not callable(target):
         raise InputError(source, f"'{path}' is not callable; it should return a fsa_evolve.tasks.Task")
-    task = target()
+    try:
+        task = target()
+    except FsaEvolveError:
+        raise
+    except Exception as exc:  # the factory, or a spec it built (a ParamSpec with lo > hi, say)
+        raise user_code_error(path, f"factory '{attribute}'", exc) from None
     if not isinstance(task, Task):
         raise InputError(source, f"'{path}' returned a {type(task).__name__}, not a fsa_evolve.tasks.Task")
     return task
