@@ -115,11 +115,10 @@ def test_a_run_directory_in_use_refuses_a_second_writer_until_its_run_dies(tmp_p
     first = _start(out, endless_config)
     try:
         _wait_for_generation(out, 3, first)
-        for extra in (("--resume",), ()):
-            second = cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out),
-                         *extra)
-            assert_one_line_error(second, str(out), f"another process (pid {first.pid}) is writing this run "
-                                  "directory")
+        second = cli("evolve", *LONG, "--seed", "21", "--config", str(endless_config), "--out", str(out), "--resume")
+        assert_one_line_error(second, str(out), f"another process (pid {first.pid}) is writing this run directory")
+        report = cli("report", str(out), "--out", str(out), "--trials", "5")
+        assert_one_line_error(report, str(out), f"another process (pid {first.pid}) is writing this run directory")
         os.killpg(first.pid, signal.SIGKILL)
     finally:
         first.wait(timeout=30)

@@ -135,3 +135,23 @@ def test_one_episode_through_the_api_is_the_first_scenario_of_evaluate() -> None
     first = evaluate("reach", plan, trials=1, seed=5)
     assert first["outcomes"] == {episode.outcome: 1} and first["mean_steps"] == episode.steps
     assert episode.trace[0][0] == plan.fsa.start
+
+
+def test_a_file_the_api_wrote_for_a_task_object_says_how_to_evaluate_it(here: Path) -> None:
+    script = ("import sys; sys.path.insert(0, '.'); from wave_task import make_task; from fsa_evolve.api import evolve; "
+              "evolve(make_task(), seed=3, config={'generations': 3}, out='api')")
+    subprocess.run([sys.executable, "-c", script], cwd=here, check=True, timeout=300)
+    assert yaml.safe_load((here / "api" / "best.yaml").read_text())["task"] == "wave"
+    assert_one_line_error(cli("evaluate", "api/best.yaml", cwd=here),
+                          "api/best.yaml: task: task 'wave' is not a built-in task (grasp, reach,",
+                          "if a task of your own wrote this file, name its factory with --task package.module:factory")
+    done = cli("evaluate", "api/best.yaml", "--task", TASK, "--trials", "20", cwd=here)
+    assert done.returncode == 0 and "success rate" in done.stdout, done.stderr
+
+
+def test_report_names_the_files_of_a_task_path_without_its_colon(here: Path) -> None:
+    cli("evolve", "--task", TASK, "--seed", "3", "--generations", "3", "--out", "run", cwd=here)
+    cli("report", "run", "--out", "report", "--trials", "20", cwd=here, check=True)
+    names = sorted(p.name for p in (here / "report").iterdir())
+    assert "best_wave_task_make_task.yaml" in names and "fitness_wave_task_make_task.png" in names, names
+    assert not [n for n in names if ":" in n], names

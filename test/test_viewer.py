@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import http.client
 import json
+import os
+import signal
 import subprocess
 import sys
 import threading
@@ -251,6 +253,58 @@ def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_p
             assert page.find_elements("css selector", "#steps li") == []
             # the highlight stays where the run stopped: it ended in no outcome of the FSA's own
             assert page.find_element("css selector", "#fsa g.state.current").get_attribute("id") == f"state:{FSA.start}"
+
+
+@pytest.mark.ros
+def test_a_run_whose_executive_dies_is_shown_stopped_not_live(tmp_path: Path) -> None:
+    with roscore(tmp_path / "ros") as env, \
+            node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=2"), \
+            node(env, tmp_path / "executive.log", "executive.py") as executive, \
+            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(viewer_url(env, viewer, tmp_path / "viewer.log"))
+        wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
+        with open(tmp_path / "run_fsa.log", "w") as out:
+            client = subprocess.Popen(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), "--wait", "60"], env=env,
+                                      stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
+        try:
+            wait_for(lambda: page.find_element("id", "run-state").text.startswith("step 1: "), 60, "the run on the page")
+            os.killpg(executive.pid, signal.SIGKILL)  # as a crash would: nothing unregistered, no last status
+            wait_for(lambda: page.find_element("id", "run-outcome").text == "unknown", 30, "the run shown stopped")
+            assert page.find_element("id", "run-reason").text == \
+                "no word from /executive: the executive stopped before the run ended"
+            assert page.find_element("id", "run-state").text.startswith("stopped after 0 step(s)")
+            assert not severe_errors(page)
+        finally:
+            stop_group(client)
+
+
+@pytest.mark.ros
+def test_after_a_roscore_restart_the_viewer_registers_again_and_follows_the_next_run(tmp_path: Path) -> None:
+    cores: list = []
+    with roscore(tmp_path / "ros", handle=cores) as env, \
+            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer:
+        url = viewer_url(env, viewer, tmp_path / "viewer.log")
+        cores[0].kill()
+        cores[0].start()
+        assert viewer_url(env, viewer, tmp_path / "viewer.log") == url  # its ~url is back on the new master
+        master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        wait_for(lambda: master.lookupNode("/test", "/viewer")[0] == 1, 30, "the viewer in the new master")
+        with node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2"), \
+                node(env, tmp_path / "executive.log", "executive.py"):
+            done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH)], env=env, capture_output=True,
+                                  text=True, timeout=120, start_new_session=True)
+            assert "succeeded after" in done.stdout, done.stdout + done.stderr
+
+            def state() -> dict:
+                host, port = url.split("//")[1].strip("/").split(":")
+                page = http.client.HTTPConnection(host, int(port), timeout=10)
+                try:
+                    page.request("GET", "/state")
+                    return json.loads(page.getresponse().read())
+                finally:
+                    page.close()
+
+            wait_for(lambda: (state()["run"] or {}).get("outcome") == "succeeded", 30, "the run's end in the viewer")
 
 
 @pytest.mark.ros

@@ -25,6 +25,7 @@ from fsa_evolve.evaluation import evaluate_fsa, wilson_interval
 from fsa_evolve.executors import Executor
 from fsa_evolve.fsa_io import parse_fsa, read_fsa_document
 from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
+from fsa_evolve.paths import slug
 from fsa_evolve.figures import pyplot as _pyplot, save_figure as _save
 from fsa_evolve.tasks import get_task
 
@@ -169,25 +170,26 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
     report: dict[str, Any] = {"trials": trials, "seed": seed, "drake_trials": drake_trials, "tasks": {}}
     for name, group in sorted(by_task.items()):
         group.sort(key=lambda r: r["seed"])
-        figure = plot_seeds([r["history"] for r in group], out / f"fitness_{name}.png",
+        figure = plot_seeds([r["history"] for r in group], out / f"fitness_{slug(name)}.png",
                             title=f"task {name}: best fitness so far, {len(group)} seeds")
         best = max(group, key=lambda r: (r["symbolic"]["success_rate"], -len(r["fsa"])))
-        drawing = out / f"best_{name}.png"
+        drawing = out / f"best_{slug(name)}.png"
         try:
             render(to_dot(best["fsa"], best["specs"], title=f"{name}, seed {best['seed']}"), drawing)
         except Exception as exc:  # noqa: BLE001 - a missing Graphviz costs the drawing, not the report
             drawing = None
             lines.append(f"(the best FSA of '{name}' could not be drawn: {exc})")
-        shutil.copyfile(Path(best["dir"]) / "best.yaml", out / f"best_{name}.yaml")
+        shutil.copyfile(Path(best["dir"]) / "best.yaml", out / f"best_{slug(name)}.yaml")
         converged = [r for r in group if r["summary"].get("stop_reason") == "target"]
         pooled = sum(r["symbolic"]["successes"] for r in group), sum(r["symbolic"]["trials"] for r in group)
         lines += [f"## Task {name}", "", f"![fitness]({figure.name})", ""]
         if any(r["validation"] for r in group):
-            compared = plot_backends(group, out / f"backends_{name}.png",
+            compared = plot_backends(group, out / f"backends_{slug(name)}.png",
                                      title=f"task {name}: symbolic and Drake success per seed")
             lines += [f"![symbolic and Drake]({compared.name})", ""]
         if drawing is not None:
-            lines += [f"Best FSA (seed {best['seed']}, file `best_{name}.yaml`):", "", f"![best]({drawing.name})", ""]
+            lines += [f"Best FSA (seed {best['seed']}, file `best_{slug(name)}.yaml`):", "",
+                      f"![best]({drawing.name})", ""]
         header = "| seed | generations | stopped | states | symbolic success | Drake success |"
         lines += [header, "|---:|---:|:--|---:|:--|:--|"]
         rows = []
@@ -206,7 +208,7 @@ def make_report(run_dirs: Sequence[str], out: str | Path, *, trials: int, seed: 
                   + (f", after {int(np.median(gens))} generations (median; {min(gens)} to {max(gens)})"
                      if gens else "") + f". All seeds pooled: {_rate(*pooled)} in the symbolic world.", ""]
         report["tasks"][name] = {"runs": rows, "converged": len(converged), "figure": figure.name,
-                                 "best": {"seed": best["seed"], "file": f"best_{name}.yaml"}}
+                                 "best": {"seed": best["seed"], "file": f"best_{slug(name)}.yaml"}}
     write_atomic(out / "summary.md", "\n".join(lines) + "\n")
     write_atomic(out / "report.json", json.dumps(report, indent=1) + "\n")
     return report

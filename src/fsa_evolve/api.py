@@ -79,6 +79,7 @@ def evolve(task: TaskRef, *, seed: int = 1, config: EvolutionConfig | Mapping[st
     target = None if out is None else Path(out)
     with contextlib.ExitStack() as stack:
         if target is not None:
+            rundir.prepare(target, resume=False, hint="give another out")
             stack.enter_context(rundir.claimed(target, flag="out"))
             rundir.prepare(target, resume=False, hint="give another out")
         with make_executor(workers, scheduler) as executor:

@@ -265,6 +265,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise InputError("--resume", "name the run directory to continue with --out")
     out = Path(args.out) if args.out else rundir.new_run_dir(task.name, args.seed)
+    rundir.prepare(out, resume=args.resume)
     with rundir.claimed(out):
         checkpoint = rundir.prepare(out, resume=args.resume)
         with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:

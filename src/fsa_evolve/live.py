@@ -163,9 +163,23 @@ class LiveView:
                 self.evolution["points"] = [p for p in self.evolution["points"]
                                             if p["generation"] < status["generation"]] + [point]
             self.evolution.update(status)
+            self.evolution.pop("lost", None)
             if champion is not None:
                 self.evolution["champion"] = drawing(*champion)
             self._emit("evolution", {**self.evolution, "fresh": fresh})
+
+    def lost(self, *, run: str | None = None, evolution: str | None = None) -> None:
+        """A feed is cut (its publisher is gone): a run still shown running ends with the reason
+        ``run``, an evolution not finished is marked with ``evolution``. Neither stays "live"."""
+        with self._lock:
+            if run is not None and self.run is not None and self.run["running"]:
+                change = {"running": False, "outcome": "", "reason": run, "current": self.run["current"]}
+                self.run.update(change)
+                self._emit("status", change)
+            if evolution is not None and self.evolution is not None and not self.evolution.get("finished") \
+                    and self.evolution.get("lost") != evolution:
+                self.evolution["lost"] = evolution
+                self._emit("evolution", {**self.evolution, "fresh": False})
 
     # --- the page side ---
 

@@ -16,6 +16,11 @@ from pathlib import Path
 NAME = "fsa_evolve"
 
 
+def slug(name: str) -> str:
+    """``name`` as a file name: a task path ``package.module:factory`` becomes ``package_module_factory``."""
+    return "".join(c if c.isalnum() or c in "_-" else "_" for c in name)
+
+
 def _is_package(path: Path) -> bool:
     return (path / "package.xml").is_file() and (path / "config").is_dir()
 

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.engine import Engine, RunResult
 from fsa_evolve.errors import FsaEvolveError, InputError
+from fsa_evolve.paths import slug
 from fsa_evolve.tasks import Task
 
 if TYPE_CHECKING:
@@ -33,9 +34,8 @@ if TYPE_CHECKING:
 
 def new_run_dir(task: str, seed: int, parent: Path = Path("runs")) -> Path:
     """The first free ``runs/<task>-s<seed>-NNN``; a task path becomes its slug."""
-    slug = "".join(c if c.isalnum() or c in "_-" else "_" for c in task)  # module:factory -> module_factory
     for n in range(1, 10_000):
-        candidate = parent / f"{slug}-s{seed}-{n:03d}"
+        candidate = parent / f"{slug(task)}-s{seed}-{n:03d}"
         if not candidate.exists():
             return candidate
     raise FsaEvolveError(f"{parent}/ is full; name a run directory")
@@ -67,7 +67,9 @@ def claimed(out: Path, *, flag: str = "--out") -> Iterator[Path]:
 
 
 def prepare(out: Path, *, resume: bool, hint: str = "pass --resume to continue it, or another --out") -> Path:
-    """``out`` made ready: a new run never overwrites an old one; a resumed one has its checkpoint."""
+    """``out`` made ready: a new run never overwrites an old one; a resumed one has its checkpoint.
+    Checked once before ``claimed`` (nothing is made for a run that cannot start) and once inside
+    it (a run that finished in between is not overwritten)."""
     checkpoint = out / "checkpoint.json"
     if resume and not checkpoint.exists():
         raise InputError(str(out), "no checkpoint.json here to resume from")

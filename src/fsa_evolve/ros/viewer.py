@@ -7,7 +7,8 @@ FSA, with each state's parameters in the units of the specs on ``/skills/<name>`
 ``<executive>/status`` and ``<executive>/transitions`` (``~executive``, default
 ``/executive``), and ``<evolve>/status`` with the specs on ``<evolve>/skills`` (``~evolve``,
 default ``/evolve``). The page itself is ``fsa_evolve.live``: no assets from the internet,
-any number of browsers at once.
+any number of browsers at once. A run or an evolution whose publisher goes away before its end
+is shown stopped, with why, never as live; after a roscore restart the node registers again.
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ from fsa_evolve.inputs import parse_yaml
 from fsa_evolve.live import LiveServer, LiveView
 from fsa_evolve.msg import EvolutionStatus, ExecutiveStatus, FsaStructure, FsaTransition
 from fsa_evolve.ros.executive import served_specs
+from fsa_evolve.ros.master import MasterWatch
+
+WATCH_PERIOD = 1.0  # seconds between the viewer's checks that its feeds' publishers are there
 
 
 def structure_fsa(msg: FsaStructure) -> SkillFsa:
@@ -41,9 +45,23 @@ class Viewer:
         self.view, self.evolve = view, evolve.rstrip("/")
         executive = executive.rstrip("/")
         rospy.Subscriber(f"{executive}/structure", FsaStructure, self._structure, queue_size=10)
-        rospy.Subscriber(f"{executive}/status", ExecutiveStatus, self._status, queue_size=100)
+        self.executive_status = rospy.Subscriber(f"{executive}/status", ExecutiveStatus, self._status, queue_size=100)
         rospy.Subscriber(f"{executive}/transitions", FsaTransition, self._transition, queue_size=1000)
-        rospy.Subscriber(f"{self.evolve}/status", EvolutionStatus, self._evolution, queue_size=100)
+        self.evolve_status = rospy.Subscriber(f"{self.evolve}/status", EvolutionStatus, self._evolution,
+                                              queue_size=100)
+        self.executive = executive
+        self._gone: set[str] = set()
+
+    def watch(self, _event: Any = None) -> None:
+        """A feed whose publisher is gone (the executive or the evolution died, or its
+        connection did) is not shown as live."""
+        gone = {feed for feed, sub in (("run", self.executive_status), ("evolution", self.evolve_status))
+                if sub.get_num_connections() == 0}
+        cut, self._gone = gone & self._gone, gone  # gone at two checks in a row: not a connection still being made
+        if "run" in cut:
+            self.view.lost(run=f"no word from {self.executive}: the executive stopped before the run ended")
+        if "evolution" in cut:
+            self.view.lost(evolution=f"no word from {self.evolve} before the evolution finished")
 
     def _structure(self, msg: FsaStructure) -> None:
         try:
@@ -98,7 +116,9 @@ def main() -> int:
         rospy.signal_shutdown("cannot serve")
         return 2
     rospy.set_param("~url", server.url)
-    Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
+    viewer = Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
+    MasterWatch(on_restart=lambda: rospy.set_param("~url", server.url))  # back in a restarted roscore
+    rospy.Timer(rospy.Duration(WATCH_PERIOD), viewer.watch)
     rospy.on_shutdown(server.stop)
     print(f"viewer: serving {server.url}", flush=True)
     rospy.loginfo(f"viewer: serving {server.url}")

@@ -116,7 +116,11 @@ def file_task(document: Mapping[str, Any], path: str | os.PathLike, task: TaskRe
     name = task or document.get("task")
     if not isinstance(name, str):
         raise InputError(str(path), f"the file names no task; pass {source}", "task")
-    return get_task(name, source=source if task else f"{path}: task")
+    if task or ":" in name or name in _FACTORIES:
+        return get_task(name, source=source if task else f"{path}: task")
+    # A task built in Python (fsa_evolve.api with a Task object) is known by its name only.
+    raise InputError(str(path), f"task '{name}' is not a built-in task ({', '.join(task_names())}); if a task of "
+                     f"your own wrote this file, name its factory with {source} package.module:factory", "task")
 
 
 def _import_task(path: str, source: str, here: str) -> Task:

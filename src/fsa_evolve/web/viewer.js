@@ -75,6 +75,11 @@ function showStatus(s) {
     outcome.textContent = s.outcome;
     outcome.className = "outcome " + s.outcome;
     text("run-reason", s.reason || "");
+  } else {
+    text("run-state", `stopped after ${s.step} step(s), ${s.elapsed.toFixed(1)} s:`);
+    outcome.textContent = "unknown";
+    outcome.className = "outcome unknown";
+    text("run-reason", s.reason || "");
   }
 }
 
@@ -139,7 +144,8 @@ function showEvolution(e) {
   $("evolution-panel").hidden = false;
   text("evo-task", e.task);
   text("evo-seed", String(e.seed));
-  const end = e.finished ? `finished (${e.stop_reason})` : `${clock(e.seconds_left)} left at most`;
+  const end = e.finished ? `finished (${e.stop_reason})`
+    : e.lost ? `stopped: ${e.lost}` : `${clock(e.seconds_left)} left at most`;
   text("evo-line", `generation ${e.generation + 1} of ${e.generations}: best ${e.best.toFixed(3)} ` +
     `(${Math.round(100 * e.best_success_rate)} % of trials), mean ${e.mean.toFixed(3)}, ` +
     `best so far ${e.best_so_far.toFixed(3)}; ${e.evaluations} evaluations, ` +
