@@ -6,57 +6,57 @@ task: reach
 provenance:
   command: fsa-evolve calibrate --task reach --samples 300 --seed 1 --check 100
   package_version: 0.1.0
-  date: '2026-12-20'
+  date: '2026-12-22'
   machine: x86_64, 2 cores
   samples: {push: 300}
   seed: 1
   unseen: 0
   refused: 0
   workers: 2
-  wall_seconds: 297.9
+  wall_seconds: 532.0
   held_out:
     samples: {push: 100}
     first_sample: 1000000
-    wall_seconds: 102.4
+    wall_seconds: 262.0
     push:
-      physics: {rate: 0.5812, successes: 68, trials: 117, ci95: [0.4906, 0.6666]}
-      symbolic: 0.6127
-      calibration_ci95: [0.4783, 0.7493]
+      physics: {rate: 0.7833, successes: 94, trials: 120, ci95: [0.7015, 0.8476]}
+      symbolic: 0.7524
+      calibration_ci95: [0.6109, 0.8548]
 spread:
-  x: [0.3505, 0.8572]
-  y: [-0.5997, 0.1978]
+  x: [0.3505, 0.8494]
+  y: [-0.5997, 0.1974]
 push:
   distance_bins: [0.06, 0.095, 0.13, 0.165, 0.2]
   success_met:
-  - {rate: 0.7544, successes: 43, trials: 57, ci95: [0.629, 0.8477]}
+  - {rate: 0.8421, successes: 48, trials: 57, ci95: [0.7264, 0.9146]}
+  - {rate: 0.8276, successes: 48, trials: 58, ci95: [0.7109, 0.9036]}
   - {rate: 0.8448, successes: 49, trials: 58, ci95: [0.7307, 0.9162]}
-  - {rate: 0.6552, successes: 38, trials: 58, ci95: [0.5267, 0.7644]}
-  - {rate: 0.569, successes: 33, trials: 58, ci95: [0.4412, 0.6882]}
+  - {rate: 0.8448, successes: 49, trials: 58, ci95: [0.7307, 0.9162]}
   success_off_aim:
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   success_short:
-  - {rate: 0.5294, successes: 9, trials: 17, ci95: [0.3096, 0.7383]}
-  - {rate: 0.6364, successes: 7, trials: 11, ci95: [0.3538, 0.8483]}
-  - {rate: 0.8667, successes: 13, trials: 15, ci95: [0.6212, 0.9626]}
-  - {rate: 0.6364, successes: 7, trials: 11, ci95: [0.3538, 0.8483]}
+  - {rate: 0.7647, successes: 13, trials: 17, ci95: [0.5274, 0.9044]}
+  - {rate: 0.9091, successes: 10, trials: 11, ci95: [0.6226, 0.9838]}
+  - {rate: 0.8, successes: 12, trials: 15, ci95: [0.5481, 0.9295]}
+  - {rate: 0.8182, successes: 9, trials: 11, ci95: [0.523, 0.9486]}
   success_unmet:
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   - {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   - {rate: 0.0, successes: 0, trials: 6, ci95: [0.0, 0.3903]}
   - {rate: 0.0, successes: 0, trials: 9, ci95: [0.0, 0.2991]}
   success_retry:
-  - {rate: 0.4444, successes: 8, trials: 18, ci95: [0.2456, 0.6628]}
-  - {rate: 0.5, successes: 5, trials: 10, ci95: [0.2366, 0.7634]}
+  - {rate: 0.4615, successes: 6, trials: 13, ci95: [0.2321, 0.7086]}
+  - {rate: 0.7273, successes: 8, trials: 11, ci95: [0.4344, 0.9025]}
   - {rate: 0.3333, successes: 6, trials: 18, ci95: [0.1628, 0.5625]}
-  - {rate: 0.0556, successes: 1, trials: 18, ci95: [0.0099, 0.2576]}
+  - {rate: 0.1, successes: 2, trials: 20, ci95: [0.0279, 0.301]}
   topple:
-  - {rate: 0.1818, successes: 4, trials: 22, ci95: [0.0731, 0.3852]}
-  - {rate: 0.2308, successes: 3, trials: 13, ci95: [0.0818, 0.5026]}
-  - {rate: 0.3571, successes: 10, trials: 28, ci95: [0.2071, 0.5417]}
-  - {rate: 0.5, successes: 19, trials: 38, ci95: [0.3485, 0.6515]}
+  - {rate: 0.0, successes: 0, trials: 13, ci95: [0.0, 0.2281]}
+  - {rate: 0.0, successes: 0, trials: 11, ci95: [0.0, 0.2588]}
+  - {rate: 0.0, successes: 0, trials: 18, ci95: [0.0, 0.1759]}
+  - {rate: 0.0, successes: 0, trials: 20, ci95: [0.0, 0.1611]}
 grasp:
   success_met: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   success_off_aim: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
