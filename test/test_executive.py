@@ -62,6 +62,9 @@ def test_executive_launch_runs_the_shipped_reach_fsa_to_succeeded(tmp_path: Path
         finally:
             stop_group(proc)
     assert "executive: reach.yaml: succeeded after" in log, log[-3000:]
+    said = log.index("executive: ran the FSA once; the launch ends with it")
+    assert "REQUIRED process [executive" not in log[:said], log[-3000:]  # the end is announced first
+    assert "goal handle that we're not tracking" not in log, log[-3000:]
 
 
 def test_the_action_reports_each_step_and_the_structure(tmp_path: Path) -> None:
@@ -401,3 +404,19 @@ def test_run_fsa_refuses_a_bad_flag_in_one_line(flag: str, value: str, fragment:
     done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), flag, value], capture_output=True,
                           text=True, timeout=60)
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and fragment in done.stderr, done
+
+
+def test_a_skill_whose_server_was_killed_is_refused_at_once_though_its_spec_stayed(tmp_path: Path) -> None:
+    """SIGKILL leaves the server's spec on the parameter server and its topics with the master;
+    the executive pings the node that registered the skill instead of waiting out its connect
+    timeout (60 s here) for a server that cannot come."""
+    with roscore(tmp_path / "ros") as env, node(env, "executive.py", "_connect_timeout:=60"):
+        with node(env, "skill_server.py", "_task:=reach", "_seed:=2") as server:
+            assert _run_fsa(env, str(REACH)).returncode == 0
+            os.killpg(server.pid, signal.SIGKILL)
+            server.wait(timeout=30)
+        done = _run_fsa(env, str(REACH), "--wait", "60")
+    assert done.returncode == 2 and done.stderr.count("\n") == 1, done
+    assert "run_fsa: error: reach.yaml: aborted after 0 step(s): /skills/" in done.stderr, done.stderr
+    assert ": no live node serves this skill (its spec on the parameter server outlived its skill server)" \
+        in done.stderr, done.stderr

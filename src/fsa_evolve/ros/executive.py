@@ -43,7 +43,7 @@ from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
 from fsa_evolve.ros.goals import ENDED, STOPPED, GoalClient
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, live_publishers
 from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
 
 class RunAborted(FsaEvolveError):
@@ -157,6 +157,9 @@ class Executive:
         """The skill's client, connected now (a server may have been restarted since the last
         run). A skill may compute for long without a word, so only ``~skill_timeout`` ends a
         wait for it."""
+        if live_publishers(f"/skills/{name}/status") == []:  # its spec outlived its server
+            raise InputError(f"/skills/{name}", "no live node serves this skill (its spec on the parameter "
+                             "server outlived its skill server)")
         if name not in self.clients:
             self.clients[name] = GoalClient(f"/skills/{name}", SkillAction, silence=None)
         if not self.clients[name].wait_for_server(self.connect_timeout):
@@ -294,5 +297,9 @@ def main() -> int:
     line = f"executive: {Path(plan.source).name}: {outcome} after {steps} step(s)" + (f": {reason}" if reason else "")
     print(line, flush=True)
     rospy.loginfo(line)
+    # executive.launch marks this node required, so its end ends the launch, in roslaunch's words
+    # "REQUIRED process [executive-N] has died!" whatever the outcome: say so before it does.
+    print("executive: ran the FSA once; the launch ends with it (roslaunch reports this as a REQUIRED "
+          "process that died)", flush=True)
     rospy.signal_shutdown("ran the FSA once")
     return 0 if outcome == "succeeded" else 1

@@ -85,3 +85,26 @@ class MasterWatch:
                 node.publisherUpdate("/master", name, publishers)
         for name, service_uri in get_service_manager().get_services():
             master.registerService(caller, name, service_uri, uri)
+
+
+def live_publishers(topic: str, timeout: float = 1.0) -> list[str] | None:
+    """The nodes registered as publishing ``topic`` that answer a ping within ``timeout`` seconds
+    (a node killed by SIGKILL stays registered with the master until someone asks it); None when
+    the master does not answer."""
+    caller = rospy.get_caller_id()
+    master = _proxy(rosgraph.get_master_uri(), timeout)
+    try:
+        code, _, (publishers, _, _) = master.getSystemState(caller)
+    except (OSError, xmlrpc.client.Error):
+        return None
+    if code != 1:
+        return None
+    alive = []
+    for name in next((nodes for t, nodes in publishers if t == topic), []):
+        try:
+            code, _, uri = master.lookupNode(caller, name)
+            if code == 1 and _proxy(uri, timeout).getPid(caller)[0] == 1:
+                alive.append(name)
+        except (OSError, xmlrpc.client.Error):
+            continue
+    return alive
