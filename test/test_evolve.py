@@ -392,3 +392,20 @@ def test_a_checkpoint_from_before_a_setting_existed_resumes_with_its_default(tmp
                    executor=SerialExecutor())
     with pytest.raises(InputError, match=r"differs in config\.mutation\)"):
         load_checkpoint(tmp_path / "checkpoint.json", run=other.identity, specs=engine.specs)
+
+
+def test_a_disk_that_fills_up_mid_run_is_one_line_naming_the_file(tmp_path) -> None:
+    """A file-size limit stands in for a full disk: the write fails with no file in the error
+    (EFBIG, as ENOSPC), and the one line names the file being written."""
+    import resource
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
+
+    out = tmp_path / "run"
+    done = subprocess.run([sys.executable, "-m", "fsa_evolve", "evolve", *SMALL, "--out", str(out)],
+                          capture_output=True, text=True, timeout=300, preexec_fn=limit)
+    errors = [line for line in done.stderr.splitlines() if not line.startswith("generation ")]  # the progress lines
+    assert done.returncode == 2 and len(errors) == 1 and "Traceback" not in done.stderr, done.stderr
+    assert errors[0].startswith(f"fsa-evolve: error: {out}/") and errors[0].endswith(": File too large"), errors
+    json.loads((out / "run.json").read_text())  # what was written before is whole

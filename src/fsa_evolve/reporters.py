@@ -14,7 +14,7 @@ from typing import Any, TextIO
 
 from tqdm import tqdm
 
-from fsa_evolve.atomic import write_atomic
+from fsa_evolve.atomic import named, write_atomic
 from fsa_evolve.checkpoint import RunState, save_checkpoint
 from fsa_evolve.engine import RunResult
 from fsa_evolve.fsa_io import save_fsa
@@ -73,8 +73,11 @@ class StatisticsReporter(BaseReporter):
         write_atomic(self.path, "".join(json.dumps(row) + "\n" for row in state.history))
 
     def on_generation(self, stats: dict[str, Any], state: RunState) -> None:
-        with self.path.open("a", encoding="utf-8") as handle:
-            handle.write(json.dumps(stats) + "\n")
+        try:
+            with self.path.open("a", encoding="utf-8") as handle:
+                handle.write(json.dumps(stats) + "\n")
+        except OSError as exc:  # a full disk names no file
+            raise named(exc, self.path) from None
 
 
 class BestFsaReporter(BaseReporter):
