@@ -129,6 +129,41 @@ def test_a_run_directory_in_use_refuses_a_second_writer_until_its_run_dies(tmp_p
     assert [json.loads(line)["generation"] for line in lines] == list(range(len(lines)))
 
 
+def _pool_workers(main_pid: int) -> list:
+    """The pool's worker processes of a command: what its forkserver forked."""
+    import psutil
+
+    return [p for p in psutil.Process(main_pid).children(recursive=True)
+            if "forkserver" in " ".join(p.parent().cmdline()) and "forkserver" in " ".join(p.cmdline())]
+
+
+def test_a_pool_worker_killed_at_random_moments_costs_nothing_of_the_run(tmp_path, endless_config,
+                                                                        reference_run) -> None:
+    """A worker that dies (the out-of-memory killer, a kill -9) breaks the pool: a new pool runs
+    the batch again and the run ends as an uninterrupted one, file for file."""
+    import numpy as np
+
+    out = tmp_path / "run"
+    proc = _start(out, endless_config, "--workers", "2")
+    rng = np.random.default_rng(5)
+    try:
+        for at_least in (2, 9, 25):
+            _wait_for_generation(out, at_least, proc)
+            time.sleep(rng.uniform(0, 0.3))  # a random moment within the generation
+            workers, deadline = _pool_workers(proc.pid), time.monotonic() + 60
+            while not workers and time.monotonic() < deadline:  # a pool being started again
+                time.sleep(0.05)
+                workers = _pool_workers(proc.pid)
+            assert workers, "no pool workers to kill"
+            workers[int(rng.integers(len(workers)))].kill()
+        assert proc.wait(timeout=300) == 0, proc.stderr.read()
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=30)
+    assert outputs(out) == outputs(reference_run)
+
+
 def test_an_evolution_that_finds_nothing_says_so_and_exits_1(tmp_path) -> None:
     done = cli("evolve", "--task", "stack", "--generations", "1", "--population", "4", "--trials", "1",
                "--out", str(tmp_path / "run"))

@@ -21,9 +21,10 @@ import os
 import signal
 import threading
 import time
+from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Iterable, Iterator, Protocol, Sequence, TypeVar
 
-from fsa_evolve.errors import InputError
+from fsa_evolve.errors import FsaEvolveError, InputError
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -89,24 +90,63 @@ def _identity() -> tuple[int, float]:
     return me.pid, me.create_time()
 
 
+class WorkerLost(FsaEvolveError):
+    """Worker processes of a pool kept dying (killed, or out of memory) while a batch ran."""
+
+
+POOL_RESTARTS = 3  # times a batch is run again on a new pool after a worker died
+
+
 class ProcessPoolExecutor:
-    """A local pool of ``workers`` processes, started once and reused for every generation."""
+    """A local pool of ``workers`` processes, started once and reused for every generation. A
+    worker that dies (killed, out of memory) breaks the pool: a new one is started and the batch,
+    or what of it has not come back, runs again; its jobs carry their own seeds, so the results
+    are the ones the first pool would have given. After POOL_RESTARTS in one batch: WorkerLost."""
 
     def __init__(self, workers: int) -> None:
         self.workers = workers
-        self._pool = concurrent.futures.ProcessPoolExecutor(
-            max_workers=workers,
+        self.restarts = 0  # pools started again after a worker died, over this executor's life
+        self._pool = self._start()
+
+    def _start(self) -> concurrent.futures.ProcessPoolExecutor:
+        return concurrent.futures.ProcessPoolExecutor(
+            max_workers=self.workers,
             mp_context=multiprocessing.get_context("forkserver"),
             initializer=_worker_start,
             initargs=_identity(),
         )
 
+    def _restart(self, failures: int) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+        if failures > POOL_RESTARTS:
+            raise WorkerLost(f"a worker process of the pool died {failures} times in one batch (killed, or out "
+                             "of memory?); nothing of the batch is kept")
+        self.restarts += 1
+        self._pool = self._start()
+
     def map(self, fn: Callable[[T], R], items: Sequence[T]) -> list[R]:
         chunks = max(1, len(items) // (self.workers * 4))
-        return list(self._pool.map(_ByValue(fn), items, chunksize=chunks))
+        failures = 0
+        while True:
+            try:
+                return list(self._pool.map(_ByValue(fn), items, chunksize=chunks))
+            except BrokenProcessPool:
+                failures += 1
+                self._restart(failures)
 
     def imap(self, fn: Callable[[T], R], items: Sequence[T]) -> Iterator[R]:
-        return self._pool.map(_ByValue(fn), items, chunksize=1)  # all submitted now, taken as workers free up
+        failures, done = 0, 0
+        results = self._pool.map(_ByValue(fn), items, chunksize=1)  # all submitted now, taken as workers free up
+        while True:
+            try:
+                for result in results:
+                    yield result
+                    done += 1
+                return
+            except BrokenProcessPool:
+                failures += 1
+                self._restart(failures)
+                results = self._pool.map(_ByValue(fn), items[done:], chunksize=1)
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)

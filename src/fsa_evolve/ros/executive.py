@@ -77,6 +77,31 @@ def master_unreachable(exc: OSError) -> str:
     return f"the ROS master at {rosgraph.get_master_uri()} did not answer ({exc.strerror or exc})"
 
 
+class _Gone:
+    """Whether the node serving a skill has gone, asked of the master every ``period`` seconds
+    while a goal is under way: gone (its port refuses, or nothing is registered) at every look
+    for ``grace`` seconds, longer than a restarted master takes to hear from the nodes again
+    (``MasterWatch``). A skill may compute for long without a status message (a simulation may
+    hold its interpreter), so silence is not death."""
+
+    def __init__(self, topic: str, period: float = 0.5, grace: float = 5.0) -> None:
+        self.topic, self.period, self.grace = topic, period, grace
+        self.next = time.monotonic() + period
+        self.since: float | None = None  # when it was first seen gone, in the current stretch
+        self.seen = False
+
+    def __call__(self) -> bool:
+        now = time.monotonic()
+        if now >= self.next:
+            self.next = now + self.period
+            if live_publishers(self.topic) == []:
+                self.since = now if self.since is None else self.since
+                self.seen = now - self.since >= self.grace
+            else:
+                self.since = None
+        return self.seen
+
+
 class Executive:
     def __init__(self, get_param: Callable[..., Any]) -> None:
         self.get_param = get_param
@@ -157,9 +182,12 @@ class Executive:
         """The skill's client, connected now (a server may have been restarted since the last
         run). A skill may compute for long without a word, so only ``~skill_timeout`` ends a
         wait for it."""
-        if live_publishers(f"/skills/{name}/status") == []:  # its spec outlived its server
-            raise InputError(f"/skills/{name}", "no live node serves this skill (its spec on the parameter "
-                             "server outlived its skill server)")
+        deadline = time.monotonic() + self.connect_timeout
+        while live_publishers(f"/skills/{name}/status") == []:  # a server still starting, or a spec left behind
+            if time.monotonic() > deadline or rospy.is_shutdown():
+                raise InputError(f"/skills/{name}", f"no live node serves this skill within {self.connect_timeout:g} "
+                                 "s (its spec on the parameter server outlived its skill server)")
+            time.sleep(0.1)
         if name not in self.clients:
             self.clients[name] = GoalClient(f"/skills/{name}", SkillAction, silence=None)
         if not self.clients[name].wait_for_server(self.connect_timeout):
@@ -185,7 +213,11 @@ class Executive:
             raise RunPreempted("preempted")
         client = self.clients[skill]
         goal = client.send(SkillGoal(skill=skill, params=list(values), blackboard=json.dumps(board)))
-        waited = client.wait(goal, self.skill_timeout, stop=self._preempt)
+        gone = _Gone(f"/skills/{skill}/status")
+        waited = client.wait(goal, self.skill_timeout, stop=lambda: self._preempt() or gone())
+        if waited == STOPPED and gone.seen:
+            goal.cancel()
+            raise RunAborted(f"skill '{skill}': its server died during the run (its node is gone)")
         if waited == STOPPED:
             client.cancel(goal)
             raise RunPreempted("preempted")

@@ -88,9 +88,10 @@ class MasterWatch:
 
 
 def live_publishers(topic: str, timeout: float = 1.0) -> list[str] | None:
-    """The nodes registered as publishing ``topic`` that answer a ping within ``timeout`` seconds
-    (a node killed by SIGKILL stays registered with the master until someone asks it); None when
-    the master does not answer."""
+    """The nodes registered as publishing ``topic`` whose process is there: a node killed by
+    SIGKILL stays registered with the master until someone asks it, and its port refuses the
+    ping. A node that does not answer within ``timeout`` seconds counts as there (busy: a long
+    computation may hold its interpreter). None when the master does not answer."""
     caller = rospy.get_caller_id()
     master = _proxy(rosgraph.get_master_uri(), timeout)
     try:
@@ -103,8 +104,12 @@ def live_publishers(topic: str, timeout: float = 1.0) -> list[str] | None:
     for name in next((nodes for t, nodes in publishers if t == topic), []):
         try:
             code, _, uri = master.lookupNode(caller, name)
-            if code == 1 and _proxy(uri, timeout).getPid(caller)[0] == 1:
-                alive.append(name)
-        except (OSError, xmlrpc.client.Error):
+            if code != 1:
+                continue
+            _proxy(uri, timeout).getPid(caller)
+        except ConnectionRefusedError:  # nothing listens on the node's port: its process is gone
             continue
+        except (OSError, xmlrpc.client.Error):  # slow or busy, not gone
+            pass
+        alive.append(name)
     return alive
