@@ -60,3 +60,20 @@ def test_a_long_job_does_not_hold_back_the_jobs_after_it(tmp_path: Path) -> None
     with ProcessPoolExecutor(2) as pool:
         results = list(stream(pool, WaitForLater(tmp_path, later=9), list(range(10))))
     assert results == ["ran"] * 10
+
+
+def test_progress_off_a_terminal_is_a_line_at_the_start_and_at_each_tenth() -> None:
+    import io
+
+    from fsa_evolve.progress import LineProgress, progress_bar
+
+    log = io.StringIO()
+    with progress_bar("calibrate", "sample", stream=log) as bar:
+        assert isinstance(bar, LineProgress)
+        bar.total = 20  # as a command learns it once the work is planned
+        for _ in range(20):
+            bar.update(1)
+    lines = log.getvalue().splitlines()
+    assert [line.split(" (")[0] for line in lines] == \
+        ["calibrate: 1/20 samples", *(f"calibrate: {n}/20 samples" for n in range(2, 21, 2))]
+    assert lines[-1].startswith("calibrate: 20/20 samples (100 %), ") and lines[-1].endswith(" s")

@@ -420,7 +420,7 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
     if not isinstance(args.workers, int) or args.scheduler:
         raise InputError("--scheduler" if args.scheduler else "--workers",
                          "with --backend ros: a number of robot loops on this machine")
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     from fsa_evolve.ros.validate import validate_ros
 
@@ -431,8 +431,7 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
         raise InputError("--odds", "only with --world episodic (the continuous world is physics alone)")
     odds = args.odds or "none"
     args.rate = args.rate or 4.0
-    with tqdm(desc="validate (ros)", unit="trial", total=args.trials, file=sys.stderr,
-              disable=not sys.stderr.isatty()) as bar, \
+    with progress_bar("validate (ros)", "trial", total=args.trials) as bar, \
             make_executor(args.workers if args.compare else 1) as executor:
         def progress(done: int, total: int) -> None:
             bar.update(done - bar.n)
@@ -473,13 +472,13 @@ def cmd_reachability(args: argparse.Namespace) -> int:
         raise InputError("--step", f"{args.step} m is outside 0.005 .. 0.5")
     if not args.out.endswith(".npz"):
         raise InputError("--out", f"{args.out}: a reachability map is written as .npz")
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     from fsa_evolve.drake.reachability import build_map, check_map
 
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
         started = time.perf_counter()
-        with tqdm(desc="reachability", unit="row", file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+        with progress_bar("reachability", "row") as bar:
             def progress(done: int, total: int) -> None:
                 bar.total = total
                 bar.update(done - bar.n)
@@ -526,11 +525,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"validate: --record: PNG strips only, no 3-D replays: DRAKE_ALLOW_NETWORK="
                   f"{os.environ['DRAKE_ALLOW_NETWORK']} refuses Meshcat (DRAKE_ALLOW_NETWORK=meshcat allows it)",
                   file=sys.stderr)
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor, \
-            tqdm(desc="validate", unit="trial", total=args.trials, file=sys.stderr,
-                 disable=not sys.stderr.isatty()) as bar:
+            progress_bar("validate", "trial", total=args.trials) as bar:
         def progress(done: int, total: int) -> None:
             bar.update(done - bar.n)
 
@@ -596,13 +594,13 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     _writable("--out", out)  # before the run, not after its minutes of simulation
     if args.records:
         _writable("--records", args.records)
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     from fsa_evolve.drake.calibrate import calibrate
 
     skills = [name.strip() for name in args.skills.split(",")] if args.skills else None
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor, \
-            tqdm(desc="calibrate", unit="sample", file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+            progress_bar("calibrate", "sample") as bar:
         def progress(done: int, total: int) -> None:
             bar.total = total
             bar.update(done - bar.n)

@@ -184,7 +184,7 @@ def _swarm_config(args: argparse.Namespace) -> SwarmConfig:
 
 
 def cmd_swarm(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     from fsa_evolve.executors import make_executor
     from fsa_evolve.swarm.experiment import run_experiment, write_experiment
@@ -198,7 +198,7 @@ def cmd_swarm(args: argparse.Namespace) -> int:
     config = _swarm_config(args)
     out = Path(args.out) if args.out else None
     with make_executor(args.workers, args.scheduler) as executor, \
-            tqdm(desc="swarm", unit="run", total=args.runs, file=sys.stderr, disable=not sys.stderr.isatty()) as bar:
+            progress_bar("swarm", "run", total=args.runs) as bar:
         exp = run_experiment(start, config, seed=args.seed, runs=args.runs, executor=executor,
                              progress=lambda done, total: bar.update(done - bar.n))
     summary = exp.summary()
@@ -228,7 +228,7 @@ def cmd_swarm(args: argparse.Namespace) -> int:
 
 
 def cmd_swarm_offline(args: argparse.Namespace) -> int:
-    from tqdm import tqdm
+    from fsa_evolve.progress import progress_bar
 
     from fsa_evolve.executors import make_executor
     from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline, write_offline
@@ -237,8 +237,7 @@ def cmd_swarm_offline(args: argparse.Namespace) -> int:
     swarm = _swarm_config(args)
     config = OfflineConfig(population=args.population, generations=args.generations)
     with make_executor(args.workers, args.scheduler) as executor, \
-            tqdm(desc="swarm-offline", unit="gen", total=args.generations, file=sys.stderr,
-                 disable=not sys.stderr.isatty()) as bar:
+            progress_bar("swarm-offline", "gen", total=args.generations) as bar:
         result = evolve_offline(start, config, swarm, seed=args.seed, executor=executor,
                                 progress=lambda g: bar.update(g - bar.n))
     files = write_offline(result, Path(args.out))
