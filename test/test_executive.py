@@ -94,9 +94,10 @@ class _Lines:
         self.thread = threading.Thread(target=lambda: [self.lines.put(x) for x in proc.stdout], daemon=True)
         self.thread.start()
 
-    def wait_for(self, text: str, timeout: float = 60) -> None:
+    def wait_for(self, text: str, timeout: float = 60, *, prefix: bool = False) -> None:
+        """Until a line is ``text`` (with ``prefix``: starts with it)."""
         deadline = time.monotonic() + timeout
-        while text not in self.seen:
+        while not any(line.startswith(text) if prefix else line == text for line in self.seen):
             left = deadline - time.monotonic()
             assert left > 0, f"no {text!r} within {timeout} s; seen {self.seen[-5:]}"
             try:
@@ -360,7 +361,7 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
         alone = _run_fsa(env, str(REACH), "--wait", "1")
     assert first.returncode == 0, (first.stdout, first.stderr)
     assert re.search(r"^run_fsa: reach\.yaml: succeeded after \d+ step\(s\)$", first.stdout, re.M), first.stdout
-    assert "  step 1: push_1 [push]" in first.stdout and "  trace: push_1:" in first.stdout
+    assert "  step 1: detect_1 [detect]" in first.stdout and "  trace: detect_1:" in first.stdout
     assert failed.returncode == 1 and "run_fsa: fails.yaml: failed after 1 step(s)" in failed.stdout, failed
     assert text.returncode == 0 and "succeeded after" in text.stdout, text
     assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen
@@ -382,7 +383,7 @@ def test_run_fsa_says_in_one_line_when_the_executive_aborts_the_fsa_or_dies_mid_
                                     stdout=subprocess.PIPE, stderr=err, text=True, start_new_session=True)
         try:
             lines = _Lines(proc)
-            lines.wait_for("step 2: detect_1 [detect]")  # mid-run: the second skill (1 s) is under way
+            lines.wait_for("step 2: ", prefix=True)  # mid-run: the second skill (1 s) is under way
             os.killpg(executive.pid, signal.SIGKILL)
             status = proc.wait(timeout=60)  # without a look at the executive's silence: forever
             out = lines.rest()

@@ -22,10 +22,8 @@ def test_record_writes_a_replay_that_a_browser_opens_from_a_file_with_the_animat
         env={"DRAKE_ALLOW_NETWORK": "meshcat"})
     trial = out / "trial000"
     clips = clips_in(trial)
-    # the first push, before any detection, fails at once, the second (step 4) finds no IK path
-    # that keeps the arm 2 cm from the table, and detect and nn_move run no simulation: the push
-    # of step 11 is the one clip
-    assert [c.name for c in clips] == ["step11_push.clip.npz"] and (trial / "step11_push.png").is_file()
+    # detect and nn_move run no simulation: the push of step 3 is the one clip
+    assert [c.name for c in clips] == ["step03_push.clip.npz"] and (trial / "step03_push.png").is_file()
     with np.load(clips[0]) as clip:
         frames, geometries = clip["poses"].shape[:2]
         moved = np.abs(clip["poses"][-1] - clip["poses"][0]).max(axis=(1, 2))
@@ -47,4 +45,4 @@ def test_without_meshcat_record_says_so_and_keeps_the_strips(tmp_path: Path) -> 
     done = cli("validate", str(REACH), "--trials", "1", "--record", str(out), check=True,
                env={"DRAKE_ALLOW_NETWORK": "none"})
     assert "PNG strips only, no 3-D replays: DRAKE_ALLOW_NETWORK=none refuses Meshcat" in done.stderr
-    assert (out / "trial000" / "step11_push.png").is_file() and not (out / "trial000" / "replay.html").exists()
+    assert (out / "trial000" / "step03_push.png").is_file() and not (out / "trial000" / "replay.html").exists()

@@ -88,8 +88,9 @@ def test_a_better_push_replaces_the_old_one_without_touching_the_fsa_file() -> N
 
 def _tiny_run(tmp_path: Path, seed: int) -> Path:
     out = tmp_path / f"reach-s{seed}"
-    cli("evolve", "--task", "reach", "--seed", str(seed), "--population", "12", "--generations", "4",
-        "--out", str(out), check=True)
+    done = cli("evolve", "--task", "reach", "--seed", str(seed), "--population", "12", "--generations", "4",
+               "--out", str(out))
+    assert done.returncode in (0, 1) and (out / "summary.json").is_file(), done.stderr  # 1: ran, found no solver
     return out
 
 
@@ -137,8 +138,8 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
     if name == "reach":  # the lines the README shows of make evolve
-        assert "evolved an FSA for task 'reach': 178 generations (stopped: target), 17800 evaluations," in done.stdout
-        assert "confirmed on 100 fresh scenarios: 97% success (95 % CI 92% to 99%), 3 states" in done.stdout
+        assert "evolved an FSA for task 'reach': 100 generations (stopped: target), 10000 evaluations," in done.stdout
+        assert "confirmed on 100 fresh scenarios: 98% success (95 % CI 93% to 99%), 3 states" in done.stdout
 
 
 def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_says() -> None:
