@@ -664,7 +664,8 @@ def performance_md() -> str:
                    [":--", ":--", "---:", "---:", "---:"])
     val = load("validate-reach-395.json")
     t = val["trial_wall_seconds"]
-    lines += ["", f"`python bench/bench_validate.py`: the shipped reach FSA on {val['trials']} scenarios, each run "
+    lines += ["", f"`python bench/bench_validate.py`: the reach FSA shipped at {val['commit'][:7]} on {val['trials']} "
+                  "scenarios, each run "
                   f"symbolically and in Drake, on {val['workers']} workers: {val['bench_wall_seconds']:.0f} s for the "
                   f"command, {sum(t):.0f} s of trials in all (median {t[len(t) // 2]:.1f} s, slowest {t[-1]:.1f} s); "
                   f"Drake {val['successes']}/{val['trials']}, symbolic {val['symbolic_successes']}/{val['trials']}, "
