@@ -501,7 +501,8 @@ def worlds_section() -> list[str]:
         data = load(name)
         w = data["worlds"]
         cells = [rate(w[k]["successes"], w[k]["trials"]) for k in ("symbolic", "drake", "ros")]
-        pairs = [f"{row['points']:+.1f} points, p = {row['p']:.2f}" for row in data["pairs"].values()]
+        pairs = [f"{row['points']:+.1f} points, " + (f"p = {row['p']:.2f}" if row["p"] >= 0.001 else "p < 0.001")
+                 for row in data["pairs"].values()]
         body.append([f"`{data['fsa']}`", str(data["trials"]), *cells, *pairs])
         split += [[f"`{task}`", str(t["trial"]), *("yes" if t[k] else "no" for k in ("symbolic", "drake", "ros")),
                    worlds_why(t)] for t in data["disagreeing_trials"]]
