@@ -122,12 +122,22 @@ def pytest_terminal_summary(terminalreporter):
 
 def cli(*args: str, cwd: Path | None = None, timeout: float = 300, check: bool = False,
         env: dict | None = None) -> subprocess.CompletedProcess:
-    """Run ``fsa-evolve ARGS`` in a fresh interpreter; return the finished process."""
+    """Run ``fsa-evolve ARGS`` in a fresh interpreter; return the finished process. With
+    ``check``, raise unless it ``completed``."""
     done = subprocess.run([sys.executable, "-m", "fsa_evolve", *args], cwd=cwd, capture_output=True,
                           text=True, timeout=timeout, env={**os.environ, **(env or {})})
-    if check and done.returncode != 0:
+    if check and not completed(done):
         raise AssertionError(f"fsa-evolve {' '.join(args)} exited {done.returncode}:\n{done.stderr}")
     return done
+
+
+def completed(done: subprocess.CompletedProcess) -> bool:
+    """Whether a command ran to its end: status 0, or 1 for an evolution that did and says on
+    its last line of stderr that its best FSA was confirmed on none of its fresh scenarios
+    (what a run of a few generations often finds)."""
+    last = done.stderr.strip().splitlines()[-1:] if done.stderr.strip() else []
+    return done.returncode == 0 or (done.returncode == 1 and bool(last)
+                                    and last[0].startswith("not confirmed: the best FSA"))
 
 
 def assert_one_line_error(done: subprocess.CompletedProcess, *fragments: str) -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, completed
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import encode, read_phenome
 from fsa_evolve.swarm.station import SimulatedStation
@@ -34,7 +34,7 @@ def clean_env(extra: dict | None = None) -> dict:
 def sh(ws: Path, command: str, env: dict, timeout: float = 300) -> subprocess.CompletedProcess:
     done = subprocess.run(["bash", "-c", command], cwd=ws, env=env, capture_output=True, text=True, timeout=timeout,
                           start_new_session=True)
-    assert done.returncode == 0, (command, done.stdout[-3000:], done.stderr[-3000:])
+    assert completed(done), (command, done.stdout[-3000:], done.stderr[-3000:])
     return done
 
 

@@ -12,7 +12,7 @@ from conftest import ROOT
 
 PACKAGE = ROOT / "src" / "fsa_evolve"
 SHARED = {"fsa_evolve", "fsa_evolve.errors", "fsa_evolve.atomic", "fsa_evolve.inputs", "fsa_evolve.streams",
-          "fsa_evolve.executors", "fsa_evolve.figures", "fsa_evolve.paths"}
+          "fsa_evolve.executors", "fsa_evolve.figures", "fsa_evolve.paths", "fsa_evolve.progress"}
 COMMAND_LINE = {"fsa_evolve.cli", "fsa_evolve.__main__"}  # assembles both parts and the Drake and ROS layers
 MIDDLEWARE = ("rospy", "rosgraph", "actionlib", "tf2_ros", "pydrake")
 

@@ -14,6 +14,7 @@ import psutil
 import pytest
 
 from fsa_evolve import __version__
+from conftest import completed
 from rosutil import roscore, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,7 +74,7 @@ def test_rosrun_evolve_runs_the_evolve_command(tmp_path) -> None:
     out = tmp_path / "run"
     done = subprocess.run(["rosrun", "fsa_evolve", "evolve.py", "--generations", "3", "--population", "10",
                            "--trials", "2", "--out", str(out)], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0, done.stderr
+    assert completed(done), done.stderr
     assert "evolved an FSA for task 'reach'" in done.stdout
     assert (out / "best.yaml").exists()
 
@@ -127,7 +128,7 @@ def test_a_two_line_script_can_start_worker_processes(tmp_path) -> None:
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "evolve.py"), "--task", "reach", "--generations",
                            "2", "--population", "10", "--workers", "2", "--out", str(out)],
                           capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
+    assert completed(done), done.stderr
     assert (out / "best.yaml").is_file()
 
 

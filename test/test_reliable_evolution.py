@@ -107,9 +107,11 @@ def test_the_staged_rule_passes_the_shipped_reach_fsa_and_stops_early_on_a_targe
     # its first stage is the plain rule's 100 scenarios of (CONFIRM, 7)
     plain = engine.confirm(fsa, 100, (Stream.CONFIRM, 7))
     assert test["successes"] == plain["successes"]
-    # against a floor of 98 % the same FSA (about 92 %) is given up on at the first stage, on the same stream
-    strict = Engine(task, make_config({**task.defaults, "target_success": 1.0}, source="t"),
+    # against a floor of 98 % the same FSA given 10 steps (80 of those 100 scenarios) is given up
+    # on at the first stage, on the same stream
+    strict = Engine(task, make_config({**task.defaults, "target_success": 1.0, "budget": 10}, source="t"),
                     seed=1, executor=SerialExecutor()).staged_test(fsa, len(fsa), 7, attempt=3)
+    assert strict["successes"] == 80
     assert strict["trials"] == stopping.STAGES[0] and not strict["passed"]
     assert strict["level"] == stopping.level(3) and strict["attempt"] == 3
     assert strict["passed"] == (stopping.verdict(strict["successes"], strict["trials"], 0.98, strict["level"]) == "pass")

@@ -60,6 +60,33 @@ def test_a_base_motion_stops_at_the_table_and_the_referee_counts_it() -> None:
     assert seen["object"].position[0] == pytest.approx(0.60 - sim.truth.rx, abs=1e-6)
 
 
+def test_the_table_stays_where_it_is_in_the_world_when_the_base_drives_sideways() -> None:
+    # 1.9 m to the robot's right, on the 4 m table; after 1.2 m to the left, 3.1 m to the right
+    # of the base and still on the table (a table centred on the base would have dropped it)
+    sim = _sim((box("far", 0.60, -1.90),), robot=(0.0, 0.0))
+    assert sim.move_base(0.0, 1.2).outcome == "succeeded"
+    sim.advance(5.0)
+    assert sim.table().centre_y == pytest.approx(-1.2)
+    assert sim.poses["far"].translation()[1] == pytest.approx(-3.1, abs=1e-6)
+    assert sim.poses["far"].translation()[2] > 0.75 and sim.referee()["fallen"] == []
+    seen = next(d for d in sim.detect() if d.name == "far")
+    assert seen.position[1] == pytest.approx(-3.1, abs=1e-6)
+
+
+def test_a_box_held_across_its_corners_moves_with_the_base() -> None:
+    """Fingers closed across a box's corners span more than its width and less than its
+    diagonal: it is in the hand, and a base motion carries it; a cylinder so far apart is not."""
+    for kind, held in (("box", True), ("cylinder", False)):
+        sim = _sim((box("thing", 0.60, -0.20, size=(0.05, 0.05, 0.08), kind=kind),))
+        tool = sim.plant.CalcRelativeTransform(sim.plant_context, sim.plant.world_frame(), sim.tool).translation()
+        sim.poses["thing"] = type(sim.poses["thing"])(tool)  # in the air, between the fingers
+        sim.fingers[:] = 0.063 / 2
+        assert (sim._in_air() == "thing") == held, kind
+        sim.move_base(0.0, 0.3)
+        moved = sim.poses["thing"].translation()[1] - tool[1]
+        assert moved == pytest.approx(0.0 if held else -0.3, abs=1e-6), kind
+
+
 def test_perception_reports_the_world_s_misses_and_noise_with_its_draws() -> None:
     """The simulated robot draws a detection as the symbolic world does (miss, then noise per object)."""
     task = get_task("stack")

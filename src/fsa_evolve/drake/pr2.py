@@ -48,16 +48,18 @@ _FILTER_GROUPS = (
 
 @dataclass(frozen=True)
 class TableSpec:
-    """A table in front of the robot: its near edge at ``near_x`` in the base frame."""
+    """A table in front of the robot: its near edge at ``near_x`` in the base frame, its middle
+    ``centre_y`` to the base's left."""
 
     height: float = 0.75
     near_x: float = 0.40
     depth: float = 1.2
     width: float = 2.4
     thickness: float = 0.05
+    centre_y: float = 0.0
 
     def X_BT(self) -> RigidTransform:  # centre of the table top's box, in the base frame
-        return RigidTransform([self.near_x + self.depth / 2, 0.0, self.height - self.thickness / 2])
+        return RigidTransform([self.near_x + self.depth / 2, self.centre_y, self.height - self.thickness / 2])
 
 
 def _offline_cache() -> Path:

@@ -17,7 +17,9 @@ starts from exactly where it stopped.
 The base is kinematic, as in ``DrakeWorld``: a motion is drawn (aborted with the world's
 odds, noise per metre), followed with the base-and-torso collision check, which stops it at
 the table, and the contact scene is then built again around the robot's new pose (about
-20 ms). A held object stays in the hand; the others stay where they are in the world.
+20 ms). A held object stays in the hand; the table and the other objects stay where they are
+in the world. The base does not sweep the arm or what it holds through anything on the way:
+a motion is checked against the table alone.
 
 The referee's state (``truth``: pushed, stacked, fallen, held, collisions, the robot's and
 the objects' positions) is updated from the physics each time the simulation comes to rest,
@@ -29,6 +31,8 @@ It judges a run; the robot's skills never see it.
 """
 
 from __future__ import annotations
+
+import math
 
 from dataclasses import dataclass
 from pathlib import Path
@@ -144,7 +148,9 @@ class RobotSim:
 
     # --- the contact scene -------------------------------------------------------------------
     def table(self) -> TableSpec:
-        return TableSpec(height=TABLE_HEIGHT, near_x=TABLE_X - self.truth.rx, width=2 * TABLE_HALF_WIDTH)
+        """The scenario's table in the base frame: it stays where it is in the world as the base moves."""
+        return TableSpec(height=TABLE_HEIGHT, near_x=TABLE_X - self.truth.rx, width=2 * TABLE_HALF_WIDTH,
+                         centre_y=-self.truth.ry)
 
     def _build(self) -> None:
         builder = DiagramBuilder()
@@ -320,13 +326,15 @@ class RobotSim:
 
     def _in_air(self) -> str | None:
         """The object held in the hand: off every support, near the tool, and the fingers
-        around it (their gap no wider than the object and 5 mm); an object leaning on
-        something beside an open hand is not held."""
+        around it (their gap no wider than the object and 5 mm; for a box, than its diagonal,
+        which fingers closed across a corner span); an object leaning on something beside
+        an open hand is not held."""
         tool = self.plant.CalcRelativeTransform(self.plant_context, self.plant.world_frame(), self.tool).translation()
         for name, X in self.poses.items():
             thing = self.items[name]
+            span = math.hypot(thing.depth, thing.width) if thing.kind == "box" else min(thing.depth, thing.width)
             if (not self._supported(name) and np.linalg.norm(X.translation() - tool) < 0.15
-                    and self.gap() <= min(thing.depth, thing.width) + 0.005):
+                    and self.gap() <= span + 0.005):
                 return name
         return None
 
@@ -334,7 +342,7 @@ class RobotSim:
         p = X.translation()
         table = self.table()
         return bool(p[2] > TABLE_HEIGHT and table.near_x <= p[0] <= table.near_x + table.depth
-                    and abs(p[1]) <= table.width / 2)
+                    and abs(p[1] - table.centre_y) <= table.width / 2)
 
     def detect(self) -> list[Detection]:
         """What perception sees: nothing on a miss (the world's odds), else every object standing
@@ -465,7 +473,7 @@ def table_seen(sim: RobotSim) -> Detection:
     """The table as perception reports it: a box, its top's centre and size, in the base frame."""
     table = sim.table()
     return Detection("table", "table", (table.depth, table.width, table.thickness),
-                     (table.near_x + table.depth / 2, 0.0, table.height - table.thickness / 2), np.eye(3))
+                     (table.near_x + table.depth / 2, table.centre_y, table.height - table.thickness / 2), np.eye(3))
 
 
 def _half_height(thing: Item, X: RigidTransform) -> float:
