@@ -73,18 +73,19 @@ def test_the_table_stays_where_it_is_in_the_world_when_the_base_drives_sideways(
     assert seen.position[1] == pytest.approx(-3.1, abs=1e-6)
 
 
-def test_a_box_held_across_its_corners_moves_with_the_base() -> None:
-    """Fingers closed across a box's corners span more than its width and less than its
-    diagonal: it is in the hand, and a base motion carries it; a cylinder so far apart is not."""
-    for kind, held in (("box", True), ("cylinder", False)):
+def test_what_the_fingers_closed_on_moves_with_the_base_and_what_an_open_hand_left_does_not() -> None:
+    """The fingers' gap reads wider than what they squeeze (5.6 cm on a 5 cm cylinder, up to
+    6.6 cm across a 5 cm box's corners): an object off every support between fingers closed
+    on something is in the hand, and a base motion carries it; beside an open hand it is not."""
+    for kind, gap, held in (("cylinder", 0.056, True), ("box", 0.066, True), ("box", GRIPPER_MAX_GAP, False)):
         sim = _sim((box("thing", 0.60, -0.20, size=(0.05, 0.05, 0.08), kind=kind),))
         tool = sim.plant.CalcRelativeTransform(sim.plant_context, sim.plant.world_frame(), sim.tool).translation()
         sim.poses["thing"] = type(sim.poses["thing"])(tool)  # in the air, between the fingers
-        sim.fingers[:] = 0.063 / 2
-        assert (sim._in_air() == "thing") == held, kind
+        sim.fingers[:] = gap / 2
+        assert (sim._in_air() == "thing") == held, (kind, gap)
         sim.move_base(0.0, 0.3)
         moved = sim.poses["thing"].translation()[1] - tool[1]
-        assert moved == pytest.approx(0.0 if held else -0.3, abs=1e-6), kind
+        assert moved == pytest.approx(0.0 if held else -0.3, abs=1e-6), (kind, gap)
 
 
 def test_perception_reports_the_world_s_misses_and_noise_with_its_draws() -> None:

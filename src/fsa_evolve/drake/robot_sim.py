@@ -25,14 +25,12 @@ The referee's state (``truth``: pushed, stacked, fallen, held, collisions, the r
 the objects' positions) is updated from the physics each time the simulation comes to rest,
 with the criteria of the Drake skills: an object pushed is one the arm moved at least
 ``MIN_PUSH`` forward without holding it, upright and on the table; stacked is one resting
-on (in) the other; held, one off every support near the tool with the fingers around it;
+on (in) the other; held, one off every support near the tool with the fingers closed on something;
 fallen, one below the table top.
 It judges a run; the robot's skills never see it.
 """
 
 from __future__ import annotations
-
-import math
 
 from dataclasses import dataclass
 from pathlib import Path
@@ -57,6 +55,7 @@ ARM_JOINTS = (TORSO, *ARM)
 GRIPPER_JOINT = "r_gripper_joint"  # the gap between the fingertips, as the PR2 reports it
 JOINTS = (*ARM_JOINTS, *FINGERS, GRIPPER_JOINT)
 GRIPPER_MAX_GAP = 0.08
+HELD_GAP = 0.005  # metres between the fingers that mean they closed on something (the grasp skill's test)
 # The arm's pose at start: the tool 30 cm ahead and 25 cm right of the base, 1.05 m high,
 # pointing down; over anything on the table as the base drives up to it.
 READY = (0.308, -0.978, -0.524, -1.503, -2.166, -0.898, -1.271, 0.0)
@@ -326,15 +325,16 @@ class RobotSim:
 
     def _in_air(self) -> str | None:
         """The object held in the hand: off every support, near the tool, and the fingers
-        around it (their gap no wider than the object and 5 mm; for a box, than its diagonal,
-        which fingers closed across a corner span); an object leaning on something beside
-        an open hand is not held."""
+        closed on something (their gap, which reads wider than what they squeeze and
+        widest across a box's corners, above ``HELD_GAP`` and short of open). What is off
+        every support at rest is in the hand: an object leaning on something beside an open
+        hand is not held."""
         tool = self.plant.CalcRelativeTransform(self.plant_context, self.plant.world_frame(), self.tool).translation()
+        gap = self.gap()
+        if not HELD_GAP < gap < GRIPPER_MAX_GAP - 0.005:
+            return None
         for name, X in self.poses.items():
-            thing = self.items[name]
-            span = math.hypot(thing.depth, thing.width) if thing.kind == "box" else min(thing.depth, thing.width)
-            if (not self._supported(name) and np.linalg.norm(X.translation() - tool) < 0.15
-                    and self.gap() <= span + 0.005):
+            if not self._supported(name) and np.linalg.norm(X.translation() - tool) < 0.15:
                 return name
         return None
 

@@ -35,7 +35,7 @@ import numpy as np
 from fsa_evolve.drake.physics import PUSH_CLEARANCE, TIPPED, Item, _path_from, _tilt, cartesian_path
 from fsa_evolve.drake.pr2 import CLEARANCE, RigidTransform, RotationMatrix, TableSpec
 from fsa_evolve.drake.reachability import APPROACH_TOLERANCE, IK_SEEDS, ObjectSpec, kinematics, tool_target
-from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, MIN_PUSH, RobotSim, table_seen
+from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, HELD_GAP, MIN_PUSH, RobotSim, table_seen
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.tasks.manipulation import (GRASP_APPROACH, GRIPPER_MAX, PUSH_BACKOFF, TABLE_HEIGHT, carry_height,
                                            grip_height, release_height)
@@ -45,7 +45,6 @@ CLEARANCE_ABOVE = 0.15  # metres above a path's first point from which the arm c
 PUSH_SPEED = 0.10  # m/s, as the Drake push
 PUSH_DWELL = 0.5  # s the tool holds at the end of a stroke, as the Drake push's settling
 SPEED = 0.15  # m/s along other paths, as the Drake grasp and place
-HELD_GAP = 0.005  # metres between the fingers that mean something is held
 LOOKS = 5  # detections averaged to judge a push, or tried to see the result of a place
 
 
@@ -164,7 +163,8 @@ class RobotWorld:
 
     def _path(self, corners: list[list[float]], axis: list[float], speeds: Sequence[float],
               after: Sequence[Sequence[float]] = (), way_in: bool = True, dwell: float = 0.0,
-              clearance: float = CLEARANCE) -> tuple[list[float], np.ndarray, list[float]] | None:
+              clearance: float = CLEARANCE, from_here: bool = False
+              ) -> tuple[list[float], np.ndarray, list[float]] | None:
         """A trajectory (times, joint points) from the arm's joints along ``corners`` and then
         ``after``, and the time each of ``corners`` is reached; None if IK finds no path.
 
@@ -174,11 +174,21 @@ class RobotWorld:
         continues from the last.
         Straight lines run at ``speeds[i]`` into corner ``i + 1`` (of ``corners``, then ``after``).
         Every waypoint keeps ``clearance`` metres between the arm and the table.
+        With ``from_here`` the tool first goes in a straight line from where it is to the first
+        corner, from the arm's joints as they are (what it holds then never swings through
+        what lies below in a joint motion); where that line has no path, as without.
         """
         now = self.robot.arm_joints()
         with self._timed("plan"):
             kin = kinematics(self.table())
-            path = cartesian_path(kin, corners, axis, clearance=clearance)
+            path, skip = None, 0
+            if from_here:
+                here = [float(v) for v in kin.fk(now, frame="base_footprint").translation()]
+                path = _path_from(kin, now, [here, *corners], axis, 0.025, clearance)
+                if path is not None:
+                    corners, speeds, skip = [here, *corners], (speeds[0], *speeds), 1
+            if path is None:
+                path = cartesian_path(kin, corners, axis, clearance=clearance)
             if path is None:
                 return None
             above = [corners[0][0], corners[0][1], corners[0][2] + CLEARANCE_ABOVE]
@@ -210,7 +220,7 @@ class RobotWorld:
                 times.append(t0 + seconds * k / len(segment))
                 points.append(q)
             at.append(times[-1])
-        return times, np.array(points), at
+        return times, np.array(points), at[skip:]
 
     def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
         if self.held is not None:
@@ -298,7 +308,7 @@ class RobotWorld:
         hand = kinematics(table).fk(self.robot.arm_joints(), frame="base_footprint").translation()
         corners = [[hand[0], hand[1], carry_z], [*aim, carry_z], [*aim, release_z], [*aim, release_z + GRASP_APPROACH]]
         plan = self._path(corners, [0.0, 0.0, -1.0], (SPEED,) * 4,
-                          after=[[*aim, release_z + GRASP_APPROACH + CLEARANCE_ABOVE]], way_in=False)
+                          after=[[*aim, release_z + GRASP_APPROACH + CLEARANCE_ABOVE]], way_in=False, from_here=True)
         if plan is None:
             self.events.append("place: no collision-free IK path")
             return "failed"
