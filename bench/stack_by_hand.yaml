@@ -1,7 +1,8 @@
 # A stacking FSA written by hand, not evolved: the ceiling of the 'stack_approach' task's skills.
 # Look at the small object, drive so it stands 0.60 m ahead and 0.15 m right, look again,
-# grasp (on a miss start over); look at the large one, the same drive, look again, place
-# (on a miss look and drive again). Each approach retries an aborted motion.
+# grasp (on a miss start over); look at the large one, drive so it stands 0.40 m ahead and
+# 0.15 m right (nearer than the hand, so what it carries does not cross the large one), look
+# again, place (on a miss look and drive again). Each approach retries an aborted motion.
 #   fsa-evolve evaluate bench/stack_by_hand.yaml --trials 395
 format: fsa_evolve/skill_fsa
 version: 1
@@ -47,7 +48,7 @@ states:
   approach_l:
     skill: approach
     params:
-    - 0.4285714285714286
+    - 0.14285714285714285
     - 0.46428571428571436
     transitions:
       succeeded: detect_p

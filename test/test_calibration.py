@@ -111,6 +111,28 @@ def test_an_object_nearer_than_the_maps_reach_is_short_of_it_not_beyond() -> Non
     assert far.push("object", far.in_base("object"), 0.10, rng) == "failed"
 
 
+def test_carrying_an_object_into_one_taller_than_its_clearance_knocks_that_one_over() -> None:
+    """Held, the small box rides with its bottom 8.5 cm above the table: a base motion that
+    sweeps it through a 10 cm bag knocks the bag over; over a 6 cm box, or beside the bag, not."""
+    assert m.CARRY_CLEARANCE == pytest.approx(0.085)
+    for other, left, knocked in ((("bag", (0.14, 0.14, 0.10)), 0.40, True), (("box", (0.10, 0.10, 0.06)), 0.40, False),
+                                 (("bag", (0.14, 0.14, 0.10)), 0.10, False)):
+        kind, size = other
+        w = world(certain(), m.box("small", 0.60, 0.0, (0.05, 0.05, 0.08)),
+                  m.box("large", 0.60, 0.20, size, kind=kind))
+        w.held = "small"
+        assert w.move_base(0.0, left, np.random.default_rng(0)) == "succeeded"
+        assert w.pos["small"] == pytest.approx((0.60, left))  # carried
+        assert (w.toppled == {"large"}) == knocked and (not w.upright("large")) == knocked, (kind, left)
+    # the same sweep in the uncalibrated world knocks nothing over
+    s = m.SymbolicWorld(m.Scenario((0.0, 0.0), (m.box("small", 0.60, 0.0, (0.05, 0.05, 0.08)),
+                                                m.box("large", 0.60, 0.20, (0.14, 0.14, 0.10), kind="bag"))),
+                        SURE, get_task("reach").make_world.rmap)
+    s.held = "small"
+    s.move_base(0.0, 0.40, np.random.default_rng(0))
+    assert s.toppled == set()
+
+
 def test_nothing_rests_on_an_object_knocked_over() -> None:
     cal = certain(grasp={"success_met": 1}, place={"success_met": 1, "success_unmet": 0})
     w = world(cal, m.box("small", 0.60, -0.20, (0.05, 0.05, 0.08)), m.box("large", 0.60, -0.45, (0.10, 0.10, 0.06)))

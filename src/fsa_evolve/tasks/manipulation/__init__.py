@@ -27,7 +27,7 @@ the Drake layer use.
 from fsa_evolve.tasks.manipulation.net import NN_HIDDEN, NN_INIT, NN_INPUTS, NN_ITERATIONS, NN_MOTION, \
     NN_OUTPUTS, NN_PARAMS, NN_RANGE, NN_UNITS, NN_WEIGHT_RANGE, NN_WEIGHTS, nn_outputs, nn_step
 from fsa_evolve.tasks.manipulation.skills import RUN, SKILLS, SPECS, library
-from fsa_evolve.tasks.manipulation.world import AIM_TOLERANCE, BAG_WALL, BASE_CLEARANCE, CARRY_MARGIN, \
+from fsa_evolve.tasks.manipulation.world import AIM_TOLERANCE, BAG_WALL, BASE_CLEARANCE, CARRY_CLEARANCE, CARRY_MARGIN, \
     GRASP_APPROACH, GRIP_DEPTH, GRIPPER_MAX, KINDS, PUSH_BACKOFF, TABLE_DEPTH, TABLE_HALF_WIDTH, TABLE_HEIGHT, \
     TABLE_X, CalibratedWorld, Physics, Scenario, SymbolicWorld, Thing, WorldConfig, WorldFactory, WorldState, box, \
     carry_height, grip_height, release_height

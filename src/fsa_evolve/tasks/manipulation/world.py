@@ -30,6 +30,7 @@ KINDS = ("box", "cylinder", "bottle", "bag")
 GRIP_DEPTH = 0.025  # the fingertips close this far below the top of what they hold
 GRASP_APPROACH = 0.10  # a grasp comes down onto the object from this far above its grip
 CARRY_MARGIN = 0.06  # carried, the fingertips ride this far above the height of the object's top at rest
+CARRY_CLEARANCE = CARRY_MARGIN + GRIP_DEPTH  # ... so its bottom rides this far above the table
 BAG_WALL = 0.006  # a bag's walls and floor are this thick
 
 
@@ -326,6 +327,10 @@ class CalibratedWorld(SymbolicWorld):
     stays down: it is still seen where it lies, but a grasp aimed at its standing height
     closes on nothing, a push does not count and nothing rests on it. A skill the
     calibration did not measure keeps the uncalibrated rule (with the config's odds).
+
+    A base motion while holding carries the held object ``CARRY_CLEARANCE`` above the table
+    (its bottom, as the grasp lifts it): an upright object taller than that whose footprint
+    the carried one's crosses on the way is knocked over (``carried_into``).
     """
 
     def __init__(self, scenario: Scenario, config: WorldConfig, rmap: ReachabilityMap, calibration: Any) -> None:
@@ -359,6 +364,29 @@ class CalibratedWorld(SymbolicWorld):
 
     def upright(self, name: str) -> bool:
         return name not in self.toppled and name not in self.fallen
+
+    def move_base(self, dx: float, dy: float, rng: np.random.Generator) -> str:
+        held = self.held
+        start = self.pos[held] if held is not None else None
+        outcome = super().move_base(dx, dy, rng)
+        if held is not None and start is not None and outcome != "failed":
+            for name in self.carried_into(held, start, self.pos[held]):
+                self._knock_over(name)
+        return outcome
+
+    def carried_into(self, held: str, start: tuple[float, float], end: tuple[float, float]) -> list[str]:
+        """The upright objects taller than ``CARRY_CLEARANCE`` whose footprints the held
+        object's crosses between ``start`` and ``end`` (world frame; boxes aligned with the axes)."""
+        h = self.things[held]
+        hit = []
+        for name, thing in self.things.items():
+            if name == held or not self.upright(name) or thing.height <= CARRY_CLEARANCE:
+                continue
+            ox, oy = self.pos[name]
+            half = ((h.depth + thing.depth) / 2, (h.width + thing.width) / 2)
+            if _segment_meets_box((ox - start[0], oy - start[1]), (ox - end[0], oy - end[1]), half):
+                hit.append(name)
+        return hit
 
     def _knock_over(self, name: str) -> None:
         (self.fallen if not self.on_table(*self.pos[name]) else self.toppled).add(name)
@@ -435,6 +463,22 @@ class CalibratedWorld(SymbolicWorld):
         if rng.random() < cal.odds("place", "topple_bottom"):
             self._knock_over(name)
         return self._after("place", name, "failed")
+
+
+def _segment_meets_box(a: tuple[float, float], b: tuple[float, float], half: tuple[float, float]) -> bool:
+    """Whether the segment from ``a`` to ``b`` meets the box of half-sizes ``half`` about the origin."""
+    t0, t1 = 0.0, 1.0
+    for p, q, h in zip(a, b, half):
+        d = q - p
+        if abs(d) < 1e-12:
+            if abs(p) > h:
+                return False
+            continue
+        lo, hi = sorted(((-h - p) / d, (h - p) / d))
+        t0, t1 = max(t0, lo), min(t1, hi)
+        if t0 > t1:
+            return False
+    return True
 
 
 @dataclass
