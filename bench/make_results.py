@@ -469,22 +469,34 @@ def worlds_why(t: dict[str, Any]) -> str:
     return "the robot's account names no failure" if t["ros"] else "the last skill failed"
 
 
-PUSH_FIXES_DATE = "2026-12-22"  # the Drake world's pushes: the palm 2 cm clear, corner spheres, IK across configurations
+ROBOT_FIXES = "2dcf87c"  # the simulated PR2: the table fixed in the world, what the fingers closed on held, a place from the tool
+
+
+def _measured_after(path: str, commit: str) -> bool:
+    """Whether the last commit that changed ``path`` descends from ``commit`` (in this clone)."""
+    import subprocess
+
+    last = subprocess.run(["git", "log", "-1", "--format=%H", "--", path], cwd=ROOT, capture_output=True,
+                          text=True).stdout.strip()
+    return bool(last) and subprocess.run(["git", "merge-base", "--is-ancestor", commit, last], cwd=ROOT,
+                                         capture_output=True).returncode == 0
 
 
 def calibration_age() -> str:
-    """Whether the calibration files predate the Drake world's push fixes (then the symbolic
+    """Whether the calibration files predate the simulated robot's fixes (then the symbolic
     column, and the world the shipped FSAs were evolved in, is the world they measured)."""
     import yaml
 
-    dates = {name: str(yaml.safe_load((ROOT / "config" / "calibration" / name).read_text())["provenance"]["date"])
-             for name in ("reach.yaml", "stack.yaml")}
-    if all(date >= PUSH_FIXES_DATE for date in dates.values()):
+    names = ("reach.yaml", "stack.yaml")
+    if all(_measured_after(f"config/calibration/{name}", ROBOT_FIXES) for name in names):
         return "The calibration files were measured on the Drake world of these runs."
+    dates = {name: str(yaml.safe_load((ROOT / "config" / "calibration" / name).read_text())["provenance"]["date"])
+             for name in names}
     return ("The calibration files (" + ", ".join(f"`config/calibration/{n}` of {d}" for n, d in dates.items())
-            + ") were measured before the Drake world's pushes kept the palm 2 cm from the table, stood items "
-              "on corner spheres and solved IK between waypoints across a change of the arm's configuration: the "
-              "symbolic column is the world they measured, the one the shipped FSAs were evolved in.")
+            + ") were measured before the simulated PR2 kept the table where it is in the world as the base "
+              "drives sideways, counted an object as held whenever the fingers closed on it and began a place "
+              "from where the tool is (commit " + ROBOT_FIXES + "): the symbolic column is the world they "
+              "measured, the one the shipped FSAs were evolved in.")
 
 
 def worlds_section() -> list[str]:
