@@ -781,9 +781,9 @@ def readme_ros_line() -> str:
     for task in ROS_TASKS:
         data = load(f"worlds-{task}.json")
         w = data["worlds"]
-        parts.append(f"`{task}` {pct(w['ros']['rate'])} through ROS, {pct(w['drake']['rate'])} in-process, "
-                     f"{pct(w['symbolic']['rate'])} symbolic")
-    return f"On {data['trials']} scenarios (seed {data['seed']}): " + "; ".join(parts) + "."
+        parts.append(f"`{task}` on {data['trials']} scenarios (seed {data['seed']}) {pct(w['ros']['rate'])} through "
+                     f"ROS, {pct(w['drake']['rate'])} in-process, {pct(w['symbolic']['rate'])} symbolic")
+    return "; ".join(parts) + "."
 
 
 def main() -> int:

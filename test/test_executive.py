@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Iterator
 
 import pytest
+import yaml
 
 from rosutil import roscore, stop_group
 
@@ -265,7 +266,9 @@ def test_the_shipped_stack_approach_fsa_stacks_on_the_executive(tmp_path: Path) 
             node(env, "executive.py"):
         seen = check(env, "run", str(STACK_APPROACH))
     assert seen["finished"] and seen["outcome"] == "succeeded", seen
-    assert seen["trace"][-1].startswith("place_1") and any(step.startswith("approach_1") for step in seen["trace"])
+    states = yaml.safe_load(STACK_APPROACH.read_text())["states"]
+    skill = [states[step.split(":")[0]]["skill"] for step in seen["trace"]]
+    assert skill[-1] == "place" and seen["trace"][-1].endswith(":succeeded") and "grasp" in skill, seen
 
 
 def _run_once(env: dict, fsa: Path, timeout: float = 60) -> subprocess.CompletedProcess:
