@@ -110,6 +110,81 @@ def test_a_robot_push_far_right_strokes_its_whole_length_and_the_box_slides_upri
     assert sim.referee()["tilt_degrees"]["object"] < 5
 
 
+def test_a_grasp_turns_the_wrist_so_the_fingers_close_square_on_a_box_s_faces() -> None:
+    """Along the approach alone, IK leaves the fingers' direction free: on a box it was 35
+    degrees off its faces, so the fingers closed across its corners (a 6.3 cm gap on a 5 cm
+    box) and the box tilted in the hand. The grasp rolls the wrist onto the nearest face."""
+    import math
+
+    from fsa_evolve.drake.reachability import kinematics
+    from fsa_evolve.drake.robot_skills import Seen, _rolled, _square
+
+    kin = kinematics(TableSpec(height=m.TABLE_HEIGHT))
+    q = kin.ik([0.6, -0.2, 0.9], x_axis_B=[0.0, 0.0, -1.0], angle_tolerance=0.05).q
+    for yaw in (0.0, 0.3, 0.7, -1.2):
+        box = Seen("box", (0.05, 0.05, 0.08), (0.6, -0.2, 0.79), m_rotation(yaw))
+        turned = kin.fk(_rolled(q, _square(kin, q, box)), frame="base_footprint")
+        fingers = turned.rotation().matrix()[:, 1]
+        off = (math.atan2(fingers[1], fingers[0]) - yaw + math.pi / 4) % (math.pi / 2) - math.pi / 4
+        assert abs(off) < 0.002, (yaw, off)
+        assert np.allclose(turned.translation(), kin.fk(q, frame="base_footprint").translation(), atol=1e-9)
+    narrow = Seen("box", (0.05, 0.12, 0.08), (0.6, -0.2, 0.79), m_rotation(0.3))  # too wide along its y axis
+    fingers = kin.fk(_rolled(q, _square(kin, q, narrow)), frame="base_footprint").rotation().matrix()[:, 1]
+    assert abs(abs(fingers[:2] @ [math.cos(0.3), math.sin(0.3)]) - 1.0) < 1e-3  # along its x axis
+
+
+def m_rotation(yaw: float) -> np.ndarray:
+    from fsa_evolve.drake.pr2 import RotationMatrix
+
+    return RotationMatrix.MakeZRotation(yaw).matrix()
+
+
+def test_an_arm_left_low_by_a_push_rises_straight_up_before_a_grasp_or_a_base_motion() -> None:
+    """After a push the tool is beside its object, 19 cm over the table: a joint motion from
+    there swung the fingers through a bottle's top and knocked it over. The tool first rises,
+    its orientation kept, to 10 cm over the tallest object seen, then the joint motion runs."""
+    from fsa_evolve.drake.reachability import kinematics
+    from fsa_evolve.drake.robot_skills import RETREAT_ABOVE
+
+    sim, world = robot_world((0.0, 0.0), m.box("bottle", 0.55, -0.4, (0.06, 0.06, 0.18), kind="bottle", mass=0.2))
+    bb: dict = {}
+    rng = np.random.default_rng(0)
+    assert m.RUN["detect"]((), world, bb, rng) == "succeeded"
+    assert m.RUN["push"]((0.08,), world, bb, rng) == "succeeded", world.events
+    followed = []
+    follow = world.robot.follow
+    world.robot.follow = lambda times, points: followed.append(np.array(points)) or follow(times, points)
+    kin = kinematics(world.table())
+    safe = world.table().height + 0.18 + RETREAT_ABOVE
+
+    def tool(q):
+        return kin.fk(q, frame="base_footprint")
+
+    def rises_first(points) -> None:
+        start = tool(points[0])
+        up = [tool(q) for q in points[: next(i for i, q in enumerate(points) if tool(q).translation()[2] >= safe - 0.005) + 1]]
+        assert len(up) > 2 and start.translation()[2] < safe - 0.05
+        for X in up:
+            assert np.allclose(X.translation()[:2], start.translation()[:2], atol=0.01)
+            assert X.rotation().col(0) @ start.rotation().col(0) > 0.98
+        assert np.all(np.diff([X.translation()[2] for X in up]) > -0.005)
+
+    assert m.RUN["detect"]((), world, bb, rng) == "succeeded"
+    assert m.RUN["grasp"]((), world, bb, rng) == "succeeded", world.events
+    rises_first(followed[0])
+    assert sim.referee()["tilt_degrees"]["bottle"] < 10 and world.held == "bottle"
+
+    sim, world = robot_world((0.0, 0.0), m.box("bottle", 0.55, -0.4, (0.06, 0.06, 0.18), kind="bottle", mass=0.2))
+    assert m.RUN["detect"]((), world, bb, rng) == "succeeded"
+    assert m.RUN["push"]((0.08,), world, bb, rng) == "succeeded", world.events
+    followed.clear()
+    follow = world.robot.follow
+    world.robot.follow = lambda times, points: followed.append(np.array(points)) or follow(times, points)
+    assert world.move_base(-0.1, 0.0, rng) == "succeeded"
+    rises_first(followed[0])
+    assert tool(world.robot.arm_joints()).translation()[2] >= safe - 0.01
+
+
 def test_drake_grasp_and_place_stack() -> None:
     w = drake_world(m.box("cube", 0.6, -0.25, (0.05, 0.05, 0.08), mass=0.2),
                     m.box("base", 0.6, -0.05, (0.09, 0.09, 0.06), mass=1.5))

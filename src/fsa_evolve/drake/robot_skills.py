@@ -7,7 +7,8 @@ is one, through standard ROS interfaces; ``DirectRobot`` drives a ``RobotSim`` i
 Nothing here reads a simulator's state: each outcome comes from the robot's reports.
 
 - ``detect``: the objects perception reports (the table among them), in the base frame.
-- ``move_base``: the base's own verdict (done, aborted, or stopped short: collided).
+- ``move_base``: the base's own verdict (done, aborted, or stopped short: collided); an
+  empty hand first rises out of the way (as before a joint motion, below).
 - ``check_reachable``: IK on the robot model for the pose seen, the table where perception
   put it, starting from the arm's current joints (then the same restarts as the Drake skills).
 - ``push``: the Drake skill's straight stroke with the fingers closed, a way in from above and a way out;
@@ -19,11 +20,14 @@ Nothing here reads a simulator's state: each outcome comes from the robot's repo
   object, seen again, rests on (in) the other one.
 
 A motion to the first point of a path goes in joint space (``JOINT_SPEED``); the paths come
-in from above (``CLEARANCE_ABOVE``), so that joint motion happens over the objects.
+in from above (``CLEARANCE_ABOVE``), and a tool lower than ``RETREAT_ABOVE`` over the tallest
+object seen first rises straight up, keeping its orientation, so that joint motion happens over
+the objects wherever the last skill left the arm (after a push, beside the object it pushed).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections import Counter
 from contextlib import contextmanager
@@ -33,7 +37,7 @@ from typing import Iterator, Protocol, Sequence
 import numpy as np
 
 from fsa_evolve.drake.physics import PUSH_CLEARANCE, TIPPED, Item, _path_from, _tilt, cartesian_path
-from fsa_evolve.drake.pr2 import CLEARANCE, RigidTransform, RotationMatrix, TableSpec
+from fsa_evolve.drake.pr2 import ARM, CLEARANCE, TORSO, RigidTransform, RotationMatrix, TableSpec
 from fsa_evolve.drake.reachability import APPROACH_TOLERANCE, IK_SEEDS, ObjectSpec, kinematics, tool_target
 from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, HELD_GAP, MIN_PUSH, RobotSim, table_seen
 from fsa_evolve.errors import FsaEvolveError
@@ -42,10 +46,37 @@ from fsa_evolve.tasks.manipulation import (GRASP_APPROACH, GRIPPER_MAX, PUSH_BAC
 
 JOINT_SPEED = 0.8  # rad/s of the joint that moves furthest, on the way to a path's first point
 CLEARANCE_ABOVE = 0.15  # metres above a path's first point from which the arm comes down
+SQUARE_KINDS = ("box", "bag")  # objects with corners: the fingers close square on their faces
+WRIST_ROLL = (TORSO, *ARM).index("r_wrist_roll_joint")  # in the planned joints: the roll about the approach
+RETREAT_ABOVE = 0.10  # metres above the tallest object seen to which the tool rises before a joint motion
 PUSH_SPEED = 0.10  # m/s, as the Drake push
 PUSH_DWELL = 0.5  # s the tool holds at the end of a stroke, as the Drake push's settling
 SPEED = 0.15  # m/s along other paths, as the Drake grasp and place
 LOOKS = 5  # detections averaged to judge a push, or tried to see the result of a place
+
+
+def _square(kin, q: np.ndarray, box: Seen) -> float:
+    """The wrist roll (radians) that turns the fingers' closing direction (the tool's y axis)
+    at joints ``q`` onto the nearest of the box's horizontal axes the gripper spans."""
+    fingers = kin.fk(q, frame="base_footprint").rotation().matrix()
+    pointing = math.atan2(fingers[1, 1], fingers[0, 1])
+    R = np.asarray(box.rotation)
+    turns = []
+    for axis, size in ((R[:, 0], box.size[0]), (R[:, 1], box.size[1])):
+        if size <= GRIPPER_MAX:
+            turn = math.atan2(axis[1], axis[0]) - pointing
+            turns.append((turn + math.pi / 2) % math.pi - math.pi / 2)  # the closing direction has no sign
+    if not turns:
+        return 0.0
+    turn = min(turns, key=abs)
+    down = fingers[2, 0] < 0  # the approach points down: a roll of +a turns the fingers by -a about z
+    return -turn if down else turn
+
+
+def _rolled(q: np.ndarray, roll: float) -> np.ndarray:
+    rolled = np.array(q, dtype=float)
+    rolled[WRIST_ROLL] += roll
+    return rolled
 
 
 class RobotLost(FsaEvolveError):
@@ -146,6 +177,13 @@ class RobotWorld:
 
     # --- base --------------------------------------------------------------------------------
     def move_base(self, dx: float, dy: float, rng: np.random.Generator) -> str:
+        if self.held is None:  # an empty hand gets out of the way first; a full one stays at its carry height
+            now = self.robot.arm_joints()
+            with self._timed("plan"):
+                rise = self._retreat(kinematics(self.table()), now, CLEARANCE)
+            if rise is not None:
+                seconds = max(0.3, rise[0] / SPEED)
+                self._follow([seconds * k / len(rise[1]) for k in range(len(rise[1]) + 1)], np.array([now, *rise[1]]))
         with self._timed("base"):
             return self.robot.move_base(dx, dy)
 
@@ -163,7 +201,7 @@ class RobotWorld:
 
     def _path(self, corners: list[list[float]], axis: list[float], speeds: Sequence[float],
               after: Sequence[Sequence[float]] = (), way_in: bool = True, dwell: float = 0.0,
-              clearance: float = CLEARANCE, from_here: bool = False
+              clearance: float = CLEARANCE, from_here: bool = False, square_to: Seen | None = None
               ) -> tuple[list[float], np.ndarray, list[float]] | None:
         """A trajectory (times, joint points) from the arm's joints along ``corners`` and then
         ``after``, and the time each of ``corners`` is reached; None if IK finds no path.
@@ -177,6 +215,8 @@ class RobotWorld:
         With ``from_here`` the tool first goes in a straight line from where it is to the first
         corner, from the arm's joints as they are (what it holds then never swings through
         what lies below in a joint motion); where that line has no path, as without.
+        With ``square_to`` (a box, seen), the wrist rolls about the approach so that the
+        fingers close square on the box's faces, not across its corners (see ``_square``).
         """
         now = self.robot.arm_joints()
         with self._timed("plan"):
@@ -197,10 +237,21 @@ class RobotWorld:
                 way_out = _path_from(kin, path[-1][-1], [corners[-1], *after], axis, 0.025, clearance)
                 if way_out is not None:
                     path = path + way_out[1:]
+            rise = self._retreat(kin, now, clearance) if not skip else None  # a joint motion follows
+            if square_to is not None:
+                roll = _square(kin, path[0][0], square_to)
+                path = [[_rolled(q, roll) for q in segment] for segment in path]
+                way_in = [[_rolled(q, roll) for q in segment] for segment in way_in] if way_in is not None else None
         down = [q for segment in way_in for q in segment][::-1][:-1] if way_in is not None else []
         first = down[0] if down else path[0][0]
-        times = [0.0, max(0.5, float(np.max(np.abs(first - now))) / JOINT_SPEED)]
-        points = [now, first]
+        times, points = [0.0], [now]
+        if rise is not None:  # straight up first, at SPEED
+            seconds = max(0.3, rise[0] / SPEED)
+            for k, q in enumerate(rise[1], start=1):
+                times.append(seconds * k / len(rise[1]))
+                points.append(q)
+        times.append(times[-1] + max(0.5, float(np.max(np.abs(first - points[-1]))) / JOINT_SPEED))
+        points.append(first)
         if down:  # the first point of the way down is the joint motion's end
             seconds = max(0.3, CLEARANCE_ABOVE / SPEED)
             t0 = times[-1]
@@ -221,6 +272,23 @@ class RobotWorld:
                 points.append(q)
             at.append(times[-1])
         return times, np.array(points), at[skip:]
+
+    def _retreat(self, kin, now: np.ndarray, clearance: float) -> tuple[float, list[np.ndarray]] | None:
+        """(length, joint points) of a straight rise of the tool from where it is, its
+        orientation kept, to ``RETREAT_ABOVE`` over the tallest object seen; None if the tool
+        is that high already or IK finds no such line."""
+        X = kin.fk(now, frame="base_footprint")
+        here = X.translation()
+        tallest = max((s.size[2] for n, s in self.seen.items() if n in self._names), default=0.0)
+        safe = self.table().height + tallest + RETREAT_ABOVE
+        if here[2] >= safe:
+            return None
+        axis = [float(v) for v in X.rotation().matrix()[:, 0]]
+        line = _path_from(kin, now, [[float(v) for v in here], [float(here[0]), float(here[1]), safe]],
+                          axis, 0.025, clearance)
+        if line is None:
+            return None
+        return safe - float(here[2]), [q for segment in line[1:] for q in segment]
 
     def push(self, name: str, aim: tuple[float, float], distance: float, rng: np.random.Generator) -> str:
         if self.held is not None:
@@ -275,7 +343,9 @@ class RobotWorld:
         carry_z = carry_height(thing.height, 0.0, self.table().height)
         above = grip_z + GRASP_APPROACH
         corners = [[*aim, above], [*aim, grip_z], [*aim, carry_z]]
-        plan = self._path(corners, [0.0, 0.0, -1.0], (SPEED, SPEED))
+        seen = self.seen.get(name)
+        square = seen if seen is not None and seen.kind in SQUARE_KINDS else None
+        plan = self._path(corners, [0.0, 0.0, -1.0], (SPEED, SPEED), square_to=square)
         if plan is None:
             self.events.append("grasp: no collision-free IK path")
             return "failed"
