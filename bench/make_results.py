@@ -469,7 +469,7 @@ def worlds_why(t: dict[str, Any]) -> str:
     return "the robot's account names no failure" if t["ros"] else "the last skill failed"
 
 
-ROBOT_FIXES = "2dcf87c"  # the simulated PR2: the table fixed in the world, what the fingers closed on held, a place from the tool
+ROBOT_FIXES = "1c85116"  # the robot's skills: a rise before a joint or base motion, fingers square on a box
 
 
 def _measured_after(path: str, commit: str) -> bool:
@@ -493,10 +493,10 @@ def calibration_age() -> str:
     dates = {name: str(yaml.safe_load((ROOT / "config" / "calibration" / name).read_text())["provenance"]["date"])
              for name in names}
     return ("The calibration files (" + ", ".join(f"`config/calibration/{n}` of {d}" for n, d in dates.items())
-            + ") were measured before the simulated PR2 kept the table where it is in the world as the base "
-              "drives sideways, counted an object as held whenever the fingers closed on it and began a place "
-              "from where the tool is (commit " + ROBOT_FIXES + "): the symbolic column is the world they "
-              "measured, the one the shipped FSAs were evolved in.")
+            + ") were measured before the robot's skills raised a low tool before a joint or base motion and "
+              "closed the fingers square on a box's faces (commit " + ROBOT_FIXES + "), and before the simulated "
+              "PR2's fixes of commit 2dcf87c: the symbolic column is the world they measured, the one the "
+              "shipped FSAs were evolved in.")
 
 
 def worlds_section() -> list[str]:
