@@ -13,23 +13,23 @@ provenance:
   unseen: 0
   refused: 0
   workers: 2
-  wall_seconds: 748.2
+  wall_seconds: 871.1
   held_out:
     samples: {push: 40, grasp: 40}
     first_sample: 1000000
-    wall_seconds: 209.5
+    wall_seconds: 260.0
     push:
       physics: {rate: 0.7292, successes: 35, trials: 48, ci95: [0.59, 0.8343]}
       symbolic: 0.7475
       calibration_ci95: [0.5475, 0.8717]
     grasp:
       physics: {rate: 0.7391, successes: 34, trials: 46, ci95: [0.5974, 0.844]}
-      symbolic: 0.7574
-      calibration_ci95: [0.6703, 0.8202]
+      symbolic: 0.7763
+      calibration_ci95: [0.7121, 0.8187]
     place:
       physics: {rate: 0.2143, successes: 12, trials: 56, ci95: [0.1271, 0.3382]}
-      symbolic: 0.1952
-      calibration_ci95: [0.1458, 0.2576]
+      symbolic: 0.205
+      calibration_ci95: [0.1608, 0.2589]
 spread:
   x: [0.2205, 0.9536]
   y: [-1.851, 1.259]
@@ -66,18 +66,18 @@ push:
   - {rate: 0.0, successes: 0, trials: 12, ci95: [0.0, 0.2425]}
   - {rate: 0.0, successes: 0, trials: 14, ci95: [0.0, 0.2153]}
 grasp:
-  success_met: {rate: 0.9274, successes: 115, trials: 124, ci95: [0.8678, 0.9613]}
+  success_met: {rate: 0.9919, successes: 123, trials: 124, ci95: [0.9557, 0.9986]}
   success_off_aim: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
   success_short: {rate: 1.0, successes: 10, trials: 10, ci95: [0.7225, 1.0]}
   success_unmet: {rate: 0.0769, successes: 2, trials: 26, ci95: [0.0214, 0.2414]}
-  success_retry: {rate: 0.2812, successes: 9, trials: 32, ci95: [0.1556, 0.4537]}
-  topple: {rate: 0.0303, successes: 1, trials: 33, ci95: [0.0054, 0.1532]}
+  success_retry: {rate: 0.08, successes: 2, trials: 25, ci95: [0.0222, 0.2497]}
+  topple: {rate: 0.0, successes: 0, trials: 25, ci95: [0.0, 0.1332]}
 place:
-  success_met: {rate: 0.963, successes: 26, trials: 27, ci95: [0.8172, 0.9934]}
+  success_met: {rate: 1.0, successes: 27, trials: 27, ci95: [0.8754, 1.0]}
   success_off_aim: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
-  success_short: {rate: 0.875, successes: 7, trials: 8, ci95: [0.5291, 0.9776]}
-  success_unmet: {rate: 0.0693, successes: 7, trials: 101, ci95: [0.034, 0.1362]}
-  success_retry: {rate: 0.0106, successes: 1, trials: 94, ci95: [0.0019, 0.0578]}
-  let_go: {rate: 0.0208, successes: 2, trials: 96, ci95: [0.0057, 0.0728]}
-  topple_top: {rate: 1.0, successes: 2, trials: 2, ci95: [0.3424, 1.0]}
-  topple_bottom: {rate: 0.0, successes: 0, trials: 2, ci95: [0.0, 0.6576]}
+  success_short: {rate: 1.0, successes: 8, trials: 8, ci95: [0.6756, 1.0]}
+  success_unmet: {rate: 0.0686, successes: 7, trials: 102, ci95: [0.0336, 0.1349]}
+  success_retry: {rate: 0.0105, successes: 1, trials: 95, ci95: [0.0019, 0.0572]}
+  let_go: {rate: 0.0, successes: 0, trials: 95, ci95: [0.0, 0.0389]}
+  topple_top: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}
+  topple_bottom: {rate: null, successes: 0, trials: 0, ci95: [0.0, 1.0]}

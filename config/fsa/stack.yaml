@@ -41,5 +41,5 @@ provenance: {package_version: 0.1.0, task: stack, seed: 8, generation: 70, fitne
   symbolic_success_200: 0.9, symbolic_success_395_map_v1: 0.972, symbolic_success_200_map_v1: 0.965, drake_success_50: 0.96,
   chosen: 'the best in Drake of the 5 of 10 seeds validated there (seeds 1, 2, 7, 8, 9: 90, 82, 88, 96,
     82 %)', drake_success_50_lagged_contact: 1.0, drake_contact_of_drake_success_50: sap,
-  calibrated_success_100: 0.86, calibrated: 'in the world calibrated by stack.yaml, calling the reach FSA evolved there:
-    86 of 100 scenarios (streams (11, k)); the figures before were measured in the uncalibrated world'}
+  calibrated_success_100: 0.91, calibrated: 'in the world calibrated by stack.yaml, calling the reach FSA evolved there:
+    91 of 100 scenarios (streams (11, k)); the figures before were measured in the uncalibrated world'}
