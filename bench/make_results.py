@@ -483,20 +483,24 @@ def _measured_after(path: str, commit: str) -> bool:
 
 
 def calibration_age() -> str:
-    """Whether the calibration files predate the simulated robot's fixes (then the symbolic
-    column, and the world the shipped FSAs were evolved in, is the world they measured)."""
+    """Which calibration files predate the robot skills' fixes (for those, the symbolic column,
+    and the world the shipped FSAs were evolved in, is the world they measured)."""
     import yaml
 
     names = ("reach.yaml", "stack.yaml")
-    if all(_measured_after(f"config/calibration/{name}", ROBOT_FIXES) for name in names):
+    old = [name for name in names if not _measured_after(f"config/calibration/{name}", ROBOT_FIXES)]
+    if not old:
         return "The calibration files were measured on the Drake world of these runs."
     dates = {name: str(yaml.safe_load((ROOT / "config" / "calibration" / name).read_text())["provenance"]["date"])
-             for name in names}
-    return ("The calibration files (" + ", ".join(f"`config/calibration/{n}` of {d}" for n, d in dates.items())
-            + ") were measured before the robot's skills raised a low tool before a joint or base motion and "
-              "closed the fingers square on a box's faces (commit " + ROBOT_FIXES + "), and before the simulated "
-              "PR2's fixes of commit 2dcf87c: the symbolic column is the world they measured, the one the "
-              "shipped FSAs were evolved in.")
+             for name in old}
+    new = [f"`config/calibration/{n}`" for n in names if n not in old]
+    return (("The calibration file " + " and ".join(new) + " was measured on the Drake world of these runs; "
+             if new else "The calibration files ")
+            + ", ".join(f"`config/calibration/{n}` of {d}" for n, d in dates.items())
+            + (" was" if len(old) == 1 else " were")
+            + " measured before the robot's skills raised a low tool before a joint or base motion and "
+              "closed the fingers square on a box's faces (commit " + ROBOT_FIXES + "): for its task the "
+              "symbolic column is the world it measured, the one the shipped FSA was evolved in.")
 
 
 def worlds_section() -> list[str]:

@@ -369,7 +369,7 @@ class CalibratedWorld(SymbolicWorld):
         held = self.held
         start = self.pos[held] if held is not None else None
         outcome = super().move_base(dx, dy, rng)
-        if held is not None and start is not None and outcome != "failed":
+        if start is not None and outcome != "failed":
             for name in self.carried_into(held, start, self.pos[held]):
                 self._knock_over(name)
         return outcome
