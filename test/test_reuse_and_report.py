@@ -124,7 +124,7 @@ def test_nn_weights_start_small() -> None:
     assert params.std() > 0.01
 
 
-# stack_approach's recorded run (seed 1, 181 generations) takes 11 minutes on 2 cores, beyond
+# stack_approach's recorded run (seed 1, 300 generations) takes 19 minutes on 2 cores, beyond
 # what the suite can spend on one test: its file is checked the same way by hand.
 @pytest.mark.parametrize("name", ["reach"])
 def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: str) -> None:
