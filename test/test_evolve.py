@@ -72,14 +72,19 @@ def _start(out: Path, config: Path, *extra: str) -> subprocess.Popen:
                             start_new_session=True)
 
 
+def _generation(out: Path) -> int:
+    """The generation of the run's checkpoint; -1 while there is none."""
+    try:
+        return json.loads((out / "checkpoint.json").read_text())["payload"]["generation"]
+    except (FileNotFoundError, json.JSONDecodeError, KeyError):
+        return -1
+
+
 def _wait_for_generation(out: Path, at_least: int, proc: subprocess.Popen, timeout: float = 120) -> int:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         assert proc.poll() is None, "the run ended before it could be interrupted"
-        try:
-            generation = json.loads((out / "checkpoint.json").read_text())["payload"]["generation"]
-        except (FileNotFoundError, json.JSONDecodeError, KeyError):
-            generation = -1
+        generation = _generation(out)
         if generation >= at_least:
             return generation
         time.sleep(0.01)
@@ -218,7 +223,9 @@ def test_a_killed_or_terminated_run_leaves_no_worker_behind_and_resumes(tmp_path
 def test_twelve_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_path, endless_config,
                                                                           reference_run) -> None:
     """SIGKILL 12 times in a row at random moments (during start-up, mid-generation, mid-write),
-    resuming in between: the checkpoint is always whole and the end is the uninterrupted run's."""
+    resuming in between: the checkpoint is always whole and the end is the uninterrupted run's.
+    Every other kill first waits for a generation newer than the last one killed (so the kills
+    spread over generations however slow the machine is), then waits its random delay."""
     import numpy as np
 
     out = tmp_path / "run"
@@ -227,6 +234,12 @@ def test_twelve_kills_at_random_moments_resume_to_the_uninterrupted_result(tmp_p
     for k, delay in enumerate(delays):
         proc = _start(out, endless_config, *(("--resume",) if (out / "checkpoint.json").exists() else ()))
         try:
+            if k % 2 == 1:
+                newer = generations[-1] + 1 if generations else 0
+                deadline = time.monotonic() + 120
+                while proc.poll() is None and _generation(out) < newer and time.monotonic() < deadline:
+                    time.sleep(0.01)
+                delay /= 5
             time.sleep(float(delay))
             if proc.poll() is None:
                 os.killpg(proc.pid, signal.SIGKILL)
