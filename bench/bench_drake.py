@@ -20,6 +20,7 @@ from fsa_evolve.drake.physics import simulate_grasp_and_place, simulate_push  # 
 from fsa_evolve.drake.pr2 import TableSpec  # noqa: E402
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, query  # noqa: E402
 from fsa_evolve.reachability import MODES, load_map  # noqa: E402
+from fsa_evolve.streams import make_rng  # noqa: E402
 from record import write_result
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -27,14 +28,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def bench_ik(points: int) -> dict:
     kinematics(TableSpec())  # build the model outside the timing
-    rng = np.random.default_rng(0)
+    rng = make_rng(0)
     xy = np.column_stack([rng.uniform(0.4, 1.1, points), rng.uniform(-1.0, 0.6, points)])
     out = {}
     for mode in MODES:
         times, reachable = [], 0
         for k, (x, y) in enumerate(xy):
             start = time.perf_counter()
-            reachable += query(mode, x, y, table=TableSpec(), obj=ObjectSpec(), rng=np.random.default_rng(k))
+            reachable += query(mode, x, y, table=TableSpec(), obj=ObjectSpec(), rng=make_rng(k))
             times.append(time.perf_counter() - start)
         ms = np.array(times) * 1000
         out[mode] = {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)),
@@ -44,7 +45,7 @@ def bench_ik(points: int) -> dict:
 
 def _simulations(runs: int, seed: int, simulate) -> dict:
     """``runs`` simulations at random reachable places: success count and speed."""
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)
     rows = []
     while len(rows) < runs:
         result = simulate(rng)

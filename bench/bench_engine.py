@@ -41,9 +41,7 @@ def bench_episodes(episodes: int) -> dict:
         steps += compiled.run(world, rng=rng, budget=30, record=False).steps
     seconds = time.perf_counter() - start
     # Random genomes stand in for early generations: long, aimless episodes.
-    import numpy as np
-
-    rng = np.random.default_rng(0)
+    rng = make_rng(0)
     randoms = [compile_fsa(genome_to_fsa(random_genome(task.library.specs, rng=rng, n_states=12)),
                            task.library) for _ in range(200)]
     r_steps = 0

@@ -39,7 +39,7 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     rmap = load_map()
-    rng = np.random.default_rng(args.seed)
+    rng = make_rng(args.seed)
     layer = int(np.abs(rmap.zs - DOWN_HEIGHT).argmin())
     grids = {"push": rmap.grids["push"], "top_grasp": rmap.grids["top_grasp"],
              f"down_{DOWN_HEIGHT:.2f}": rmap.top_down[:, :, layer]}

@@ -13,14 +13,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
-import numpy as np
-
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.config import EvolutionConfig
 from fsa_evolve.errors import InputError
 from fsa_evolve.genome import check_genome, from_data
 from fsa_evolve.inputs import MAX_DEPTH, MAX_RUN_FILE, json_depth, read_text
 from fsa_evolve.skills import SkillSpec
+from fsa_evolve.streams import resumed_rng
 
 FORMAT = "fsa_evolve.checkpoint"
 VERSION = 1
@@ -159,7 +158,7 @@ def load_checkpoint(
             raise InputError(source, f"malformed checkpoint: scores[{i}] counts {score.trials!r} trials, "
                              "not a whole number of at least 1")
     try:
-        np.random.PCG64().state = state.rng_state
+        resumed_rng(state.rng_state)
     except (TypeError, ValueError, KeyError) as exc:
         raise InputError(source, f"malformed checkpoint: rng_state is not a PCG64 state ({exc})") from None
     return state

@@ -23,7 +23,7 @@ from fsa_evolve import stopping
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import Genome, from_data, genome_to_fsa, random_genome, to_data
-from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.streams import Stream, make_rng, resumed_rng
 from fsa_evolve.operators import CROSSOVERS, MUTATIONS, SELECTIONS
 from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
 
@@ -258,8 +258,7 @@ class Engine:
 
     def _generation(self, state: RunState) -> RunState:
         config = self.config
-        rng = np.random.Generator(np.random.PCG64())
-        rng.bit_generator.state = state.rng_state
+        rng = resumed_rng(state.rng_state)
         jobs = self._jobs(state, rng)
         g = jobs[0].generation
         results = self.executor.map(self.breeder, jobs)

@@ -21,7 +21,7 @@ from fsa_evolve.errors import FsaEvolveError, UserCodeError, user_code_error
 from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.runtime import Machine, Plan, compile_fsa
-from fsa_evolve.streams import Stream, make_rng
+from fsa_evolve.streams import Fixed, Stream, fixed_rng, make_rng
 from fsa_evolve.tasks import Task, TaskRef, as_task
 
 
@@ -85,7 +85,7 @@ class _GenerationMemo:
         self.scope: tuple[Any, ...] | None = None
         self.results: dict[SkillFsa, Evaluation] = {}
         self.states: list[dict[str, Any]] = []
-        self.rng = np.random.Generator(np.random.PCG64(0))
+        self.rng = fixed_rng(Fixed.MEMO)  # its state is replaced by a saved one before each use
 
     def enter(self, scope: tuple[Any, ...]) -> None:
         old = self.scope

@@ -50,6 +50,38 @@ class MapStream(IntEnum):
     CHECK = 99
 
 
-def make_rng(seed: int, *key: int) -> np.random.Generator:
-    """The Generator of ``SeedSequence(seed, spawn_key=key)``."""
-    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=tuple(int(k) for k in key))))
+class Fixed(IntEnum):
+    """Streams under no seed of a user's: draws a result must not vary with, drawn from
+    ``SeedSequence(stream)`` (``fixed_rng``)."""
+
+    PATH_RESTARTS = 0  # the IK restarts of a straight-line path (``drake.physics.cartesian_path``)
+    CORNER_RESTARTS = 1  # the quick IK restarts of a path's corners (``drake.physics.corners_reachable``)
+    KERNEL_WARMUP = 2  # the poses of the two robots that compile the swarm's kernels (``warm_kernels``)
+    MEMO = 3  # none: the evaluation memo's Generator, whose state is a saved one's before each use
+
+
+def seed_sequence(seed: int, *key: int) -> np.random.SeedSequence:
+    """``SeedSequence(seed, spawn_key=key)``: for a stream spawned further (a swarm run's arena
+    and robots)."""
+    return np.random.SeedSequence(seed, spawn_key=tuple(int(k) for k in key))
+
+
+def make_rng(seed: int | np.random.SeedSequence, *key: int) -> np.random.Generator:
+    """The Generator of ``SeedSequence(seed, spawn_key=key)``, or of a spawned ``SeedSequence``.
+    With no key, the seed's root stream: ``numpy.random.default_rng(seed)``'s numbers."""
+    if isinstance(seed, np.random.SeedSequence):
+        return np.random.Generator(np.random.PCG64(seed))
+    return np.random.Generator(np.random.PCG64(seed_sequence(seed, *key)))
+
+
+def resumed_rng(state: dict) -> np.random.Generator:
+    """A Generator that goes on from a saved ``bit_generator.state`` (a checkpoint's stream,
+    a memo's); ValueError, TypeError or KeyError if ``state`` is not a PCG64 state."""
+    rng = np.random.Generator(np.random.PCG64())
+    rng.bit_generator.state = state
+    return rng
+
+
+def fixed_rng(stream: Fixed) -> np.random.Generator:
+    """The Generator of a ``Fixed`` stream (the same numbers in every run)."""
+    return make_rng(int(stream))

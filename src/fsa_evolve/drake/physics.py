@@ -21,6 +21,7 @@ from fsa_evolve.drake.pr2 import (CLEARANCE, FINGERS, Pr2Kinematics, RigidTransf
                                   add_table, filter_self_collisions)
 from fsa_evolve.drake.reachability import ObjectSpec, kinematics, tool_target
 from fsa_evolve.plots import draw_strip
+from fsa_evolve.streams import Fixed, fixed_rng
 from fsa_evolve.tasks.manipulation import (BAG_WALL, GRASP_APPROACH, GRIP_DEPTH, KINDS, PUSH_BACKOFF, carry_height,
                                            grip_height, release_height)
 
@@ -186,7 +187,7 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
     """
     if not corners_reachable(kin, corners, axis):
         return None
-    rng = np.random.default_rng(0)
+    rng = fixed_rng(Fixed.PATH_RESTARTS)
     for attempt in range(PATH_ATTEMPTS):
         backward = attempt % 2 == 1
         order = list(corners[::-1]) if backward else list(corners)
@@ -204,7 +205,7 @@ def cartesian_path(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis:
 def corners_reachable(kin: Pr2Kinematics, corners: Sequence[Sequence[float]], axis: Sequence[float]) -> bool:
     """Whether every corner has a joint solution when collisions are ignored, from the nominal
     pose or ``QUICK_SEEDS`` restarts (their own stream, so the path's restarts stay the same)."""
-    rng = np.random.default_rng(1)
+    rng = fixed_rng(Fixed.CORNER_RESTARTS)
     return all(kin.ik(corner, x_axis_B=axis, angle_tolerance=0.2, seeds=kin.random_seeds(QUICK_SEEDS, rng=rng),
                       check_collisions=False).reachable for corner in corners)
 

@@ -193,7 +193,7 @@ class CheckJob:
 
 def check_map(rmap: ReachabilityMap, *, executor: Executor, points: int = 300, seed: int = 1) -> dict[str, Any]:
     """Agreement of map lookups with direct IK at random held-out points inside the grid."""
-    rng = np.random.default_rng(seed)
+    rng = make_rng(seed)  # the check seed's root stream; the map's IK draws from its MapStream children
     pts = np.column_stack([rng.uniform(rmap.xs[0], rmap.xs[-1], points), rng.uniform(rmap.ys[0], rmap.ys[-1], points)])
     zs = rng.choice(rmap.zs, points)  # top-down checks on the layers: between them the map brackets
     table = TableSpec(**rmap.meta["table"])

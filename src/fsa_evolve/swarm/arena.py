@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fsa_evolve.streams import Fixed, fixed_rng
 from fsa_evolve.swarm.automaton import Instruction
 
 _MOVE, _BACKWARD, _LEFT, _RIGHT = (int(i) for i in (Instruction.MOVE, Instruction.BACKWARD, Instruction.TURN_LEFT,
@@ -339,7 +340,7 @@ def warm_kernels() -> None:
     first run, node or test does not wait for the compiler (``make deps`` calls it)."""
     from fsa_evolve.swarm import kernels
 
-    rng = np.random.default_rng(0)
+    rng = fixed_rng(Fixed.KERNEL_WARMUP)
     arena = Arena(OBSTACLE_ARENA, random_poses(OBSTACLE_ARENA, 2, rng), rng)
     arena.step(np.array([_MOVE, _LEFT]), np.array([100, 100]))
     arena.sense()

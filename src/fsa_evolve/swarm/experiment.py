@@ -20,7 +20,7 @@ import numpy as np
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.executors import Executor, stream
-from fsa_evolve.streams import Stream
+from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.swarm.onboard import SwarmConfig, SwarmRun, run_swarm
 from fsa_evolve.swarm.phenome import decode, dump_yaml
 
@@ -73,7 +73,7 @@ def bootstrap_ci(values: Sequence[float], rng: np.random.Generator, n: int = BOO
 
 
 def summarise(facts: Sequence[dict[str, Any]], seed: int) -> dict[str, Any]:
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_BOOTSTRAP,)))
+    rng = make_rng(seed, Stream.SWARM_BOOTSTRAP)
     out: dict[str, Any] = {"runs": len(facts), "robots": facts[0]["robots"] if facts else 0}
     for key in FACTS:
         values = [f[key] for f in facts]
@@ -85,7 +85,7 @@ def summarise(facts: Sequence[dict[str, Any]], seed: int) -> dict[str, Any]:
 
 def compare(a: Sequence[dict[str, Any]], b: Sequence[dict[str, Any]], seed: int) -> dict[str, Any]:
     """b minus a for each headline fact, with a bootstrap interval of the difference of means."""
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_BOOTSTRAP, 1)))
+    rng = make_rng(seed, Stream.SWARM_BOOTSTRAP, 1)
     out = {}
     for key in HEADLINE:
         va = np.array([f[key] for f in a], dtype=float)

@@ -21,7 +21,7 @@ import numpy as np
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.executors import Executor
-from fsa_evolve.streams import Stream
+from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.onboard import SwarmConfig, run_swarm
 from fsa_evolve.swarm.phenome import decode_cached, dump_yaml, encode
@@ -69,7 +69,7 @@ class OfflineResult:
 def evolve_offline(start: bytes, config: OfflineConfig, swarm: SwarmConfig, *, seed: int, executor: Executor,
                    progress: Callable[[int], None] | None = None) -> OfflineResult:
     t0 = time.perf_counter()
-    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_OFFLINE_BREED,)))
+    rng = make_rng(seed, Stream.SWARM_OFFLINE_BREED)
 
     def child(parent: bytes) -> bytes:
         a = decode_cached(parent)

@@ -27,7 +27,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from fsa_evolve.errors import FsaEvolveError
-from fsa_evolve.streams import Stream
+from fsa_evolve.streams import Stream, make_rng, seed_sequence
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
 from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
@@ -246,10 +246,10 @@ class Swarm:
         if config.reduction not in REDUCTIONS:
             raise ValueError(f"reduction {config.reduction!r} is not one of {REDUCTIONS}")
         self.config, self.seed, self.run = config, seed, run
-        root = np.random.SeedSequence(seed, spawn_key=key if key is not None else (Stream.SWARM, run))
+        root = seed_sequence(seed, *(key if key is not None else (Stream.SWARM, run)))
         world_seq, robots_seq = root.spawn(2)
-        world_rng = np.random.default_rng(world_seq)
-        self.robot_rng = [np.random.default_rng(s) for s in robots_seq.spawn(config.robots)]
+        world_rng = make_rng(world_seq)
+        self.robot_rng = [make_rng(s) for s in robots_seq.spawn(config.robots)]
         n = self.n = config.robots
         self.arena = Arena(config.arena, random_poses(config.arena, n, world_rng) if poses is None else poses,
                            world_rng, keep=config.comm_range[1], neighbours=neighbours, kernels=kernels)
@@ -443,7 +443,7 @@ def collision_avoidance(data: bytes, seed: int = 0, starts: int = 3,
     ticks = int(round(CA_SECONDS / arena.tick))
     moving = touching = 0
     for start in range(starts):
-        rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(Stream.SWARM_TEST, start)))
+        rng = make_rng(seed, Stream.SWARM_TEST, start)
         world = Arena(arena, random_poses(arena, 1, rng), rng)
         q = 0
         for _ in range(ticks):

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from fsa_evolve.errors import InputError
+from fsa_evolve.streams import make_rng
 from fsa_evolve.swarm.arena import Arena, ArenaConfig, random_poses
 from fsa_evolve.swarm.phenome import compiled_phenome
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
@@ -135,7 +136,7 @@ class SimulatedStation:
                  corrupt: float = 0.0, fixed: dict[int, list[int]] | None = None, phenome_every: int = 10) -> None:
         self.path = Path(path)
         self.firmware = {rid: JasmineFirmware(rid, p) for rid, p in robots.items()}
-        self.rng = np.random.default_rng(seed)
+        self.rng = make_rng(seed)  # the seed's root stream: the corruption of the simulated link
         self.period, self.corrupt, self.fixed = period, corrupt, fixed or {}
         self.phenome_every = phenome_every
         config = ArenaConfig()
