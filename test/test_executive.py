@@ -163,6 +163,56 @@ def test_a_roscore_restarted_mid_run_the_run_ends_with_its_outcome_and_new_nodes
     assert again["outcome"] == "succeeded" and again["goals"] == again["steps"] > 1, again
 
 
+# A node that sets a parameter between taking the master's pid and starting its watch, one
+# step at a time on a line from its stdin (the test restarts the master in between).
+SETTING_UP = """
+import sys
+import rospy
+from fsa_evolve.ros.master import MasterWatch, master_pid
+rospy.init_node("setting_up")
+since = master_pid()
+print("pid taken", flush=True)
+sys.stdin.readline()
+rospy.set_param("~mark", 7)
+MasterWatch(since, on_restart=lambda: rospy.set_param("~mark", 8))
+print("watching", flush=True)
+rospy.spin()
+"""
+
+
+def test_a_master_restarted_while_a_node_sets_up_still_gets_its_parameters_back(tmp_path: Path) -> None:
+    """The master restarted after the node took its pid and before its watch started, while the
+    node set its parameter (on the new master, as rospy's calls wait for one): the watch still
+    counts the restart, registers the node with the new master and calls its ``on_restart``
+    (which sets 8 where the set-up set 7). A watch that took the pid when it started would see
+    no restart, and a parameter set on the dead master would stay lost."""
+    import xmlrpc.client
+
+    handle: list = []
+    with roscore(tmp_path / "ros", handle=handle) as env:
+        core = handle[0]
+        proc = subprocess.Popen([sys.executable, "-c", SETTING_UP], env=env, stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, start_new_session=True)
+        try:
+            lines = _Lines(proc)
+            lines.wait_for("pid taken")
+            core.kill()
+            core.start()  # the pid the node took is the old master's
+            master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+            proc.stdin.write("go\n")
+            proc.stdin.flush()
+            lines.wait_for("watching")
+            deadline = time.monotonic() + 30
+            while master.getParam("/test", "/setting_up/mark")[2] != 8:
+                assert time.monotonic() < deadline, "the watch never put the node's parameter back"
+                assert proc.poll() is None, "the node died"
+                time.sleep(0.1)
+            code, _, uri = master.lookupNode("/test", "/setting_up")
+            assert code == 1, "the watch did not register the node with the new master"
+        finally:
+            stop_group(proc)
+
+
 def _pid_of(env: dict, node_name: str) -> int:
     import xmlrpc.client
 

@@ -56,7 +56,7 @@ from fsa_evolve.drake.pr2 import BASE_LINK_HEIGHT, RotationMatrix
 from fsa_evolve.drake.robot_sim import ARM_JOINTS, FINGERS, GRIPPER_JOINT, RobotSim, table_seen
 from fsa_evolve.drake.validate import factory
 from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, master_pid
 from fsa_evolve.srv import Referee, RefereeResponse, ResetWorld, ResetWorldResponse
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.tasks import DEFAULT_TASK, get_task
@@ -275,12 +275,13 @@ class DrakeRobot:
 
 def main() -> int:
     rospy.init_node("sim_robot")
+    since = master_pid()
     try:
         robot = DrakeRobot(rospy.get_param)
     except FsaEvolveError as exc:
         print(f"drake_robot: error: {exc}", file=sys.stderr)
         return 2
     rospy.loginfo("simulated robot: up (rate %.1f)", robot.rate)
-    MasterWatch()  # its topics and services registered again after a roscore restart
+    MasterWatch(since)  # its topics and services registered again after a roscore restart
     robot.spin()
     return 0

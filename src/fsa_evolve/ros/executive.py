@@ -43,7 +43,7 @@ from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load
 from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
     RunFsaResult, SkillAction, SkillGoal
 from fsa_evolve.ros.goals import ENDED, STOPPED, GoalClient
-from fsa_evolve.ros.master import MasterWatch, live_publishers
+from fsa_evolve.ros.master import MasterWatch, live_publishers, master_pid
 from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
 
 class RunAborted(FsaEvolveError):
@@ -308,6 +308,7 @@ class _Publisher(Observer):
 
 def main() -> int:
     rospy.init_node("executive")
+    since = master_pid()
     # Run-once settings are taken once and removed, so an executive started later on the same
     # master (robot.launch, rosrun) does not inherit them.
     run_once, fsa_path = bool(rospy.get_param("~run_once", False)), str(rospy.get_param("~fsa_path", ""))
@@ -315,7 +316,7 @@ def main() -> int:
         if rospy.has_param(key):
             rospy.delete_param(key)
     executive = Executive(rospy.get_param)
-    MasterWatch(on_restart=executive.restore_parameters)
+    MasterWatch(since, on_restart=executive.restore_parameters)
     if not run_once:
         rospy.spin()
         return 0

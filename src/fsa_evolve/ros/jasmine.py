@@ -36,7 +36,7 @@ from std_msgs.msg import Header
 
 from fsa_evolve.errors import InputError
 from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, master_pid
 from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
 from fsa_evolve.swarm.automaton import MooreAutomaton, compile_automaton
 from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
@@ -225,12 +225,13 @@ class JasmineBridge:
 
 def main() -> int:
     rospy.init_node("jasmine_bridge")
+    since = master_pid()
     try:
         bridge = JasmineBridge(rospy.get_param)
     except InputError as exc:
         print(f"jasmine_bridge: error: {exc}", file=sys.stderr)
         return 2
-    MasterWatch()
+    MasterWatch(since)
     rospy.loginfo("jasmine bridge on %s (pid %d)", bridge.port_name, os.getpid())
     bridge.spin()
     return 0

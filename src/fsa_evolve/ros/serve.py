@@ -43,7 +43,7 @@ import rospy
 
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, master_pid
 from fsa_evolve.skills import Blackboard, SkillSpec
 
 
@@ -98,6 +98,7 @@ def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
 
 
 _SERVED: dict[str, "ServedSkill"] = {}  # this node's skills, for the specs after a master restart
+_SINCE: list[int | None] = []  # the master's pid before the first skill registered (for spin's watch)
 
 
 class ServedSkill:
@@ -166,6 +167,8 @@ def serve_skill(spec: SkillSpec, fn: ServedFunction, *, timeout: float | None = 
     """Serve ``fn`` as the skill ``spec`` at ``/skills/<spec.name>`` (after ``rospy.init_node``)."""
     if spec.name in _SERVED:
         raise ValueError(f"skill {spec.name!r} is served twice by this node")
+    if not _SINCE:
+        _SINCE.append(master_pid())
     served = ServedSkill(spec, fn, timeout=timeout, backend=backend, lock=lock)
     _SERVED[spec.name] = served
     return served
@@ -184,5 +187,5 @@ def spin(on_restart: Callable[[], None] | None = None) -> None:
         if on_restart is not None:
             on_restart()
 
-    MasterWatch(on_restart=restarted)
+    MasterWatch(_SINCE[0] if _SINCE else master_pid(), on_restart=restarted)
     rospy.spin()

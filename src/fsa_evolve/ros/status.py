@@ -19,7 +19,7 @@ from fsa_evolve.fsa_io import dump_fsa
 from fsa_evolve.genome import from_data, genome_to_fsa
 from fsa_evolve.msg import EvolutionStatus
 from fsa_evolve.reporters import BaseReporter
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, master_pid
 from fsa_evolve.ros.serve import spec_to_param
 from fsa_evolve.skills import SkillSpec
 
@@ -42,11 +42,12 @@ class RosStatusReporter(BaseReporter):
             uri = os.environ.get("ROS_MASTER_URI", "(ROS_MASTER_URI unset)")
             raise FsaEvolveError(f"--ros: no ROS master answers at {uri}; start roscore or drop --ros")
         rospy.init_node(node_name, anonymous=False, disable_signals=True)
+        since = master_pid()
         params = {f"~skills/{name}": spec_to_param(spec, "symbolic") for name, spec in (specs or {}).items()}
         for key, value in params.items():
             rospy.set_param(key, value)
         # A restarted roscore hears of the status topic and the skills again (the viewer finds both).
-        MasterWatch(on_restart=lambda: [rospy.set_param(key, value) for key, value in params.items()])
+        MasterWatch(since, on_restart=lambda: [rospy.set_param(key, value) for key, value in params.items()])
         # Synchronous publishing (queue_size None): a message is on its way to every subscriber
         # when publish returns, so the last one is not lost when the process ends right after.
         # One message per generation costs the run nothing; rospy warns about None regardless.

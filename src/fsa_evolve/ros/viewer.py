@@ -25,7 +25,7 @@ from fsa_evolve.inputs import parse_yaml
 from fsa_evolve.live import LiveServer, LiveView
 from fsa_evolve.msg import EvolutionStatus, ExecutiveStatus, FsaStructure, FsaTransition
 from fsa_evolve.ros.executive import served_specs
-from fsa_evolve.ros.master import MasterWatch
+from fsa_evolve.ros.master import MasterWatch, master_pid
 
 WATCH_PERIOD = 1.0  # seconds between the viewer's checks that its feeds' publishers are there
 
@@ -105,6 +105,7 @@ class Viewer:
 
 def main() -> int:
     rospy.init_node("viewer")
+    since = master_pid()
     host, port = str(rospy.get_param("~host", "127.0.0.1")), rospy.get_param("~port", 8765)
     view = LiveView()
     try:
@@ -117,7 +118,7 @@ def main() -> int:
         return 2
     rospy.set_param("~url", server.url)
     viewer = Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
-    MasterWatch(on_restart=lambda: rospy.set_param("~url", server.url))  # back in a restarted roscore
+    MasterWatch(since, on_restart=lambda: rospy.set_param("~url", server.url))  # back in a restarted roscore
     rospy.Timer(rospy.Duration(WATCH_PERIOD), viewer.watch)
     rospy.on_shutdown(server.stop)
     print(f"viewer: serving {server.url}", flush=True)
