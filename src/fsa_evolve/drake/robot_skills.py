@@ -37,7 +37,7 @@ from typing import Iterator, Protocol, Sequence
 import numpy as np
 
 from fsa_evolve.drake.physics import PUSH_CLEARANCE, TIPPED, Item, _path_from, _tilt, cartesian_path
-from fsa_evolve.drake.pr2 import ARM, CLEARANCE, TORSO, RigidTransform, RotationMatrix, TableSpec
+from fsa_evolve.drake.pr2 import ARM, CLEARANCE, TORSO, Pr2Kinematics, RigidTransform, RotationMatrix, TableSpec
 from fsa_evolve.drake.reachability import APPROACH_TOLERANCE, IK_SEEDS, ObjectSpec, kinematics, tool_target
 from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, HELD_GAP, MIN_PUSH, RobotSim, table_seen
 from fsa_evolve.errors import FsaEvolveError
@@ -55,7 +55,20 @@ SPEED = 0.15  # m/s along other paths, as the Drake grasp and place
 LOOKS = 5  # detections averaged to judge a push, or tried to see the result of a place
 
 
-def _square(kin, q: np.ndarray, box: Seen) -> float:
+def _line_seconds(length: float, speed: float) -> float:
+    """How long a straight line of ``length`` metres takes at ``speed`` m/s (0.3 s at least)."""
+    return max(0.3, length / speed)
+
+
+def _spread(times: list[float], points: list[np.ndarray], line: Sequence[np.ndarray], seconds: float) -> None:
+    """Append ``line``'s joint points to a trajectory, evenly over ``seconds`` after its last time."""
+    t0 = times[-1]
+    for k, q in enumerate(line, start=1):
+        times.append(t0 + seconds * k / len(line))
+        points.append(q)
+
+
+def _square(kin: Pr2Kinematics, q: np.ndarray, box: Seen) -> float:
     """The wrist roll (radians) that turns the fingers' closing direction (the tool's y axis)
     at joints ``q`` onto the nearest of the box's horizontal axes the gripper spans."""
     fingers = kin.fk(q, frame="base_footprint").rotation().matrix()
@@ -182,8 +195,9 @@ class RobotWorld:
             with self._timed("plan"):
                 rise = self._retreat(kinematics(self.table()), now, CLEARANCE)
             if rise is not None:
-                seconds = max(0.3, rise[0] / SPEED)
-                self._follow([seconds * k / len(rise[1]) for k in range(len(rise[1]) + 1)], np.array([now, *rise[1]]))
+                times, points = [0.0], [now]
+                _spread(times, points, rise[1], _line_seconds(rise[0], SPEED))
+                self._follow(times, np.array(points))
         with self._timed("base"):
             return self.robot.move_base(dx, dy)
 
@@ -246,34 +260,23 @@ class RobotWorld:
         first = down[0] if down else path[0][0]
         times, points = [0.0], [now]
         if rise is not None:  # straight up first, at SPEED
-            seconds = max(0.3, rise[0] / SPEED)
-            for k, q in enumerate(rise[1], start=1):
-                times.append(seconds * k / len(rise[1]))
-                points.append(q)
+            _spread(times, points, rise[1], _line_seconds(rise[0], SPEED))
         times.append(times[-1] + max(0.5, float(np.max(np.abs(first - points[-1]))) / JOINT_SPEED))
         points.append(first)
         if down:  # the first point of the way down is the joint motion's end
-            seconds = max(0.3, CLEARANCE_ABOVE / SPEED)
-            t0 = times[-1]
-            for k, q in enumerate([*down[1:], path[0][0]], start=1):
-                times.append(t0 + seconds * k / len(down))
-                points.append(q)
+            _spread(times, points, [*down[1:], path[0][0]], _line_seconds(CLEARANCE_ABOVE, SPEED))
         at = [times[-1]]
         all_corners = [*corners, *after][: len(path)]
         for i, segment in enumerate(path[1:], start=1):
             length = float(np.linalg.norm(np.subtract(all_corners[i], all_corners[i - 1])))
-            seconds = max(0.3, length / speeds[i - 1])
             if i == len(corners) and dwell > 0:  # the first line of ``after``: hold the last corner first
                 times.append(times[-1] + dwell)
                 points.append(points[-1])
-            t0 = times[-1]
-            for k, q in enumerate(segment, start=1):
-                times.append(t0 + seconds * k / len(segment))
-                points.append(q)
+            _spread(times, points, segment, _line_seconds(length, speeds[i - 1]))
             at.append(times[-1])
         return times, np.array(points), at[skip:]
 
-    def _retreat(self, kin, now: np.ndarray, clearance: float) -> tuple[float, list[np.ndarray]] | None:
+    def _retreat(self, kin: Pr2Kinematics, now: np.ndarray, clearance: float) -> tuple[float, list[np.ndarray]] | None:
         """(length, joint points) of a straight rise of the tool from where it is, its
         orientation kept, to ``RETREAT_ABOVE`` over the tallest object seen; None if the tool
         is that high already or IK finds no such line."""
