@@ -4,6 +4,7 @@ collision-avoidance test, plausibility checks, reproducibility, offline evolutio
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,9 +16,11 @@ from fsa_evolve.swarm.automaton import FALSE, MAX_DEPTH, TRUE, Compare, Instruct
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.experiment import run_experiment, summarise
 from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline
-from fsa_evolve.swarm.onboard import EVAL_FRAME, RAM_FIXED, SwarmConfig, SwarmError, calc_fitness_coll_avoid, \
-    collision_avoidance, eval_stack, move_reachable, plausible, ram_need, run_swarm, virtual_check
+from fsa_evolve.swarm.onboard import EVAL_FRAME, RAM_FIXED, ShadowEvaluator, Swarm, SwarmConfig, SwarmError, \
+    calc_fitness_coll_avoid, collision_avoidance, eval_stack, move_reachable, plausible, ram_need, run_swarm, \
+    virtual_check
 from fsa_evolve.swarm.phenome import encode, read_phenome
+from fsa_evolve.swarm.station import SimulatedStation
 
 START = encode(read_phenome(str(DEFAULT_START)))
 QUIET = dataclasses.replace(ArenaConfig(), sensor_noise=0.0, motion_noise=0.0)
@@ -52,6 +55,33 @@ def test_fitness_halves_once_each_30_s_or_five_times_as_the_c_code_does():
     # literal: halved on every call while int(t) % 30 == 0: at t = 0.2..0.8 (2 -> 1, then 1 each
     # time), 145 calls to 291 by 29.8 s, then 293 -> 146, 148 -> 74, 76 -> 38, 40 -> 20, 22 -> 11
     assert after_30s("literal") == 11
+
+
+def test_the_swarm_the_simulated_station_and_the_bridges_shadow_run_one_tick_alike(tmp_path: Path) -> None:
+    """One automaton on four robots for 40 s from the same arena: the simulated swarm (not
+    evolving), the simulated base station and the ROS bridge's shadow evaluator, given the
+    station's readings at the times they were taken, agree on every robot's state and fitness
+    at every tick, through the fitness halving at 30 s."""
+    config = SwarmConfig(robots=4, minutes=40 / 60)
+    swarm = Swarm(START, config, seed=3)
+    station = SimulatedStation(tmp_path / "tty", {rid: START for rid in range(1, 5)})
+    try:
+        station.arena = Swarm(START, config, seed=3).arena  # the same poses and the same noise to come
+        shadow = ShadowEvaluator(read_phenome(str(DEFAULT_START)))
+        tick, halved = swarm.config.arena.tick, False
+        for k in range(1, 201):
+            before = swarm.fitness.copy()
+            swarm.tick(k, evolve=False)
+            rows = station._step(k - 1)
+            seen = [shadow.step(rid, row, k * tick) for rid, row in zip(range(1, 5), rows)]
+            assert station.state == swarm.q == [shadow.state[rid] for rid in range(1, 5)], k
+            fitness = swarm.fitness.tolist()
+            assert [r.fitness for r in station.firmware.values()] == fitness == [f for *_, f in seen], k
+            halved = halved or (k == 150 and all(f < b + 2 for f, b in zip(fitness, before.tolist())))
+        assert halved, "the fitness did not halve at 30 s"
+        assert max(fitness) > 0
+    finally:
+        station.stop()
 
 
 def test_a_meeting_turns_the_less_fit_robot_into_a_clone_of_the_fitter():

@@ -29,7 +29,6 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
-import numpy as np
 import rospy
 import serial
 from std_msgs.msg import Header
@@ -38,36 +37,10 @@ from fsa_evolve.errors import InputError
 from fsa_evolve.msg import JasmineBridgeStatus, JasmineFitness, JasminePhenome, JasmineSensors, JasmineShadow
 from fsa_evolve.ros.master import MasterWatch, master_pid
 from fsa_evolve.srv import UploadPhenome, UploadPhenomeResponse
-from fsa_evolve.swarm.automaton import MooreAutomaton, compile_automaton
-from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
+from fsa_evolve.swarm.onboard import ShadowEvaluator
 from fsa_evolve.swarm.phenome import decode, read_phenome
 from fsa_evolve.swarm.upload import RetryPolicy, receiver, upload
 from fsa_evolve.swarm.wire import Frame, FrameParser, FrameType, parse_fitness, parse_status
-
-
-class ShadowEvaluator:
-    """One automaton per robot driven by that robot's real sensor readings, scored by the
-    swarm's own ``calc_fitness_coll_avoid`` on the wall-clock time since its first reading."""
-
-    def __init__(self, automaton: MooreAutomaton) -> None:
-        self.automaton = automaton
-        self.compiled = compile_automaton(automaton)
-        self.config = SwarmConfig()
-        self.state: dict[int, int] = {}
-        self.fitness: dict[int, int] = {}
-        self.first: dict[int, float] = {}
-        self.last: dict[int, float] = {}
-
-    def step(self, robot: int, sensors: list[int], now: float) -> tuple[int, int, int, int]:
-        q = self.state.get(robot, 0)
-        instruction, param = self.compiled.instructions[q], self.compiled.params[q]
-        start = self.first.setdefault(robot, now)
-        before, after = self.last.get(robot, now) - start, now - start
-        f = int(calc_fitness_coll_avoid(np.array([self.fitness.get(robot, 0)]), np.array([instruction]),
-                                        np.array([sensors]), before, after, self.config)[0])
-        self.fitness[robot], self.last[robot] = f, now
-        self.state[robot] = self.compiled.step[q](sensors)
-        return self.automaton.states[q].id, instruction, param, f
 
 
 class JasmineBridge:

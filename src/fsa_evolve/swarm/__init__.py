@@ -13,16 +13,16 @@ from fsa_evolve.swarm.automaton import CompiledAutomaton, MooreAutomaton, compil
 from fsa_evolve.swarm.experiment import run_experiment, write_experiment
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.offline import OfflineConfig, evolve_offline, write_offline
-from fsa_evolve.swarm.onboard import Swarm, SwarmConfig, SwarmRun, calc_fitness_coll_avoid, collision_avoidance, \
-    run_swarm
+from fsa_evolve.swarm.onboard import ShadowEvaluator, Swarm, SwarmConfig, SwarmRun, actions, after_move, \
+    calc_fitness_coll_avoid, collision_avoidance, run_swarm
 from fsa_evolve.swarm.phenome import PhenomeError, compiled_phenome, decode, encode, load_yaml, read_phenome
 from fsa_evolve.swarm.station import JasmineFirmware, SimulatedStation
 from fsa_evolve.swarm.upload import RetryPolicy, SerialHost, UploadResult, upload
 
 __all__ = [
     "Arena", "ArenaConfig", "CompiledAutomaton", "JasmineFirmware", "MooreAutomaton", "MutationConfig",
-    "OfflineConfig", "PhenomeError", "RetryPolicy", "SerialHost", "SimulatedStation", "Swarm", "SwarmConfig", "SwarmRun",
-    "UploadResult", "calc_fitness_coll_avoid", "collision_avoidance", "compile_automaton", "compiled_phenome",
-    "decode", "encode", "evolve_offline", "load_yaml", "read_phenome", "run_experiment", "run_swarm", "upload",
-    "write_experiment", "write_offline",
+    "OfflineConfig", "PhenomeError", "RetryPolicy", "SerialHost", "ShadowEvaluator", "SimulatedStation", "Swarm",
+    "SwarmConfig", "SwarmRun", "UploadResult", "actions", "after_move", "calc_fitness_coll_avoid",
+    "collision_avoidance", "compile_automaton", "compiled_phenome", "decode", "encode", "evolve_offline",
+    "load_yaml", "read_phenome", "run_experiment", "run_swarm", "upload", "write_experiment", "write_offline",
 ]

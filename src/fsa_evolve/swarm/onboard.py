@@ -29,7 +29,7 @@ import numpy as np
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.streams import Stream, make_rng, seed_sequence
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.automaton import FALSE, Instruction, MooreAutomaton, depth
+from fsa_evolve.swarm.automaton import FALSE, CompiledAutomaton, Instruction, MooreAutomaton, compile_automaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.kernels import meetings
 from fsa_evolve.swarm.phenome import compiled_phenome, decode_cached, encode
@@ -90,6 +90,55 @@ def calc_fitness_coll_avoid(fitness: np.ndarray, last_instruction: np.ndarray, s
     if halve:
         f = np.where(f >= 0, f // 2, -((-f) // 2))
     return f
+
+
+# --- one control tick ----------------------------------------------------------------------------
+# The firmware's main loop, shared by the simulated swarm, the simulated base station and the
+# ROS bridge's shadow evaluator: act on the current state; after the move, score the tick with
+# what the sensors read, then step each automaton on those readings.
+
+
+def actions(compiled: Sequence[CompiledAutomaton], states: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Each robot's instruction and parameter in its automaton's current state."""
+    return (np.array([c.instructions[s] for c, s in zip(compiled, states)]),
+            np.array([c.params[s] for c, s in zip(compiled, states)]))
+
+
+def after_move(compiled: Sequence[CompiledAutomaton], states: Sequence[int], fitness: np.ndarray,
+               instructions: np.ndarray, sensors: np.ndarray, t_before: float, t_after: float,
+               config: SwarmConfig) -> tuple[np.ndarray, list[int]]:
+    """The rest of a tick that executed ``instructions`` from time ``t_before`` to ``t_after``
+    (seconds since the robots started): the fitness (``calc_fitness_coll_avoid``) and the
+    automata's next states, from what the sensors now read (one row per robot)."""
+    fitness = calc_fitness_coll_avoid(fitness, instructions, sensors, t_before, t_after, config)
+    return fitness, [c.step[s](h) for c, s, h in zip(compiled, states, sensors.tolist())]
+
+
+class ShadowEvaluator:
+    """One automaton per robot driven by that robot's real sensor readings, scored by the
+    swarm's own tick (``after_move``) on the wall-clock time since the tick its first reading
+    ended (what a robot of the simulated swarm earns given the same readings at the same times)."""
+
+    def __init__(self, automaton: MooreAutomaton) -> None:
+        self.automaton = automaton
+        self.compiled = compile_automaton(automaton)
+        self.config = SwarmConfig()
+        self.state: dict[int, int] = {}
+        self.fitness: dict[int, int] = {}
+        self.first: dict[int, float] = {}
+        self.last: dict[int, float] = {}
+
+    def step(self, robot: int, sensors: list[int], now: float) -> tuple[int, int, int, int]:
+        q = self.state.get(robot, 0)
+        instruction, param = self.compiled.instructions[q], self.compiled.params[q]
+        start = self.first.setdefault(robot, now - self.config.arena.tick)  # the first reading ends a tick
+        before, after = self.last.get(robot, start) - start, now - start
+        fitness, (self.state[robot],) = after_move([self.compiled], [q], np.array([self.fitness.get(robot, 0)]),
+                                                   np.array([instruction]), np.array([sensors]), before, after,
+                                                   self.config)
+        f = int(fitness[0])
+        self.fitness[robot], self.last[robot] = f, now
+        return self.automaton.states[q].id, instruction, param, f
 
 
 # --- plausibility (the paper's proposed search-space reduction) ----------------------------------
@@ -283,8 +332,7 @@ class Swarm:
         self.known = set(int(i) for i in Instruction)
         for i in range(n):
             self._need_ram(i, int(self.peak_ram[i]), 0.0)
-        self.instr = np.array([self.compiled[i].instructions[0] for i in range(n)])
-        self.param = np.array([self.compiled[i].params[0] for i in range(n)])
+        self.instr, self.param = actions(self.compiled, self.q)
         self.arena.update_contacts()
         self._record(0)
         if 0 in self.snap_ticks:
@@ -300,8 +348,7 @@ class Swarm:
             self._run_links(t)
             self._meet(t)
             self._mutate_due(t)
-        self.instr = np.array([c.instructions[s] for c, s in zip(self.compiled, self.q)])
-        self.param = np.array([c.params[s] for c, s in zip(self.compiled, self.q)])
+        self.instr, self.param = actions(self.compiled, self.q)
         if k % self.every == 0:
             self._record(k // self.every)
             self.counts["instructions_as_idle"] += int(sum(v not in self.known for v in self.instr.tolist()))
@@ -312,10 +359,8 @@ class Swarm:
         """The arena moves every robot by its instruction; each senses, earns fitness and steps
         its automaton."""
         self.arena.step(self.instr, self.param)
-        sensors = self.arena.sense()
-        self.fitness = calc_fitness_coll_avoid(self.fitness, self.instr, sensors, t_before, t, self.config)
-        h = sensors.tolist()
-        self.q = [c.step[s](hi) for c, s, hi in zip(self.compiled, self.q, h)]
+        self.fitness, self.q = after_move(self.compiled, self.q, self.fitness, self.instr, self.arena.sense(),
+                                          t_before, t, self.config)
 
     def _run_links(self, t: float) -> None:
         """Open links send on; one out of range breaks; a finished one installs the clone."""

@@ -22,9 +22,8 @@ import numpy as np
 from fsa_evolve.errors import InputError
 from fsa_evolve.streams import make_rng
 from fsa_evolve.swarm.arena import Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.phenome import compiled_phenome
-from fsa_evolve.swarm.onboard import SwarmConfig, calc_fitness_coll_avoid
-from fsa_evolve.swarm.phenome import decode
+from fsa_evolve.swarm.onboard import SwarmConfig, actions, after_move
+from fsa_evolve.swarm.phenome import compiled_phenome, decode
 from fsa_evolve.swarm.wire import CHUNK, PROTOCOL_VERSION, UPLOAD_MAX, Frame, FrameParser, FrameType, UploadStatus, \
     chunk_count, crc16, encode_frame, fitness_payload, missing_bitmap, sensors_payload, status_payload
 
@@ -265,7 +264,7 @@ class SimulatedStation:
                         self._write(answer)
 
     def _tick(self, ids: list[int], tick: int) -> None:
-        sensors = self._step()
+        sensors = self._step(tick)
         for k, rid in enumerate(ids):
             robot = self.firmware[rid]
             values = self.fixed.get(rid, sensors[k])
@@ -274,20 +273,20 @@ class SimulatedStation:
             if tick % self.phenome_every == 0:
                 self._write(encode_frame(rid, FrameType.PHENOME, robot.phenome))
 
-    def _step(self) -> list[list[int]]:
+    def _step(self, tick: int) -> list[list[int]]:
+        """Tick ``tick`` (from 0) of every robot, in simulated time: the arena's tick per tick,
+        whatever the station's ``period`` on the wall clock."""
         robots = list(self.firmware.values())
         for k, r in enumerate(robots):
             if r.phenome is not self._running[k]:
                 self._running[k], self.state[k] = r.phenome, 0
         compiled = [compiled_phenome(r.phenome) for r in robots]
-        instr = np.array([c.instructions[q] for c, q in zip(compiled, self.state)])
-        param = np.array([c.params[q] for c, q in zip(compiled, self.state)])
+        instr, param = actions(compiled, self.state)
         self.arena.step(instr, param)
         sensors = self.arena.sense()
-        fitness = np.array([r.fitness for r in robots], dtype=np.int64)
-        fitness = calc_fitness_coll_avoid(fitness, instr, sensors, 0.0, 0.2, self.swarm)
-        rows = sensors.tolist()
-        self.state = [c.step[q](h) for c, q, h in zip(compiled, self.state, rows)]
+        dt = self.arena.c.tick
+        fitness, self.state = after_move(compiled, self.state, np.array([r.fitness for r in robots], dtype=np.int64),
+                                         instr, sensors, tick * dt, (tick + 1) * dt, self.swarm)
         for r, f in zip(robots, fitness.tolist()):
             r.fitness = f
-        return rows
+        return sensors.tolist()
