@@ -17,14 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "test"))
-sys.path.insert(0, str(ROOT / "bench"))
+from record import RESULTS, write_result
 
-from browser import chromium, wait_for  # noqa: E402
-from record import RESULTS, write_result  # noqa: E402
-from rosutil import roscore  # noqa: E402
-from test_viewer import node, viewer_url  # noqa: E402
+from fsa_evolve.browser import chromium, wait_for
+from fsa_evolve.ros.processes import param_when_set, roscore, rosrun
+
+ROOT = Path(__file__).resolve().parents[1]
 
 # Records, for each step the page lists, the wall-clock time (ms since the epoch) it appeared.
 WATCH = """
@@ -42,10 +40,10 @@ def viewer_latency(tmp: Path, delay: float, runs: int) -> dict:
     latencies: list[float] = []
     steps = 0
     with roscore(tmp / "ros") as env, \
-            node(env, tmp / "skills.log", "skill_server.py", "_task:=reach", "_seed:=5", f"_delay:={delay}"), \
-            node(env, tmp / "executive.log", "executive.py"), \
-            node(env, tmp / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
-        page.get(viewer_url(env, viewer, tmp / "viewer.log"))
+            rosrun(env, tmp / "skills.log", "skill_server.py", "_task:=reach", "_seed:=5", f"_delay:={delay}"), \
+            rosrun(env, tmp / "executive.log", "executive.py"), \
+            rosrun(env, tmp / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         page.execute_script(WATCH)
         for k in range(runs):

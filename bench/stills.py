@@ -13,23 +13,21 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "test"))
+from fsa_evolve.browser import chromium, wait_for
+from fsa_evolve.ros.processes import param_when_set, roscore, rosrun
 
-from browser import chromium, wait_for  # noqa: E402
-from rosutil import roscore  # noqa: E402
-from test_viewer import node, viewer_url  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 IMAGES = ROOT / "docs" / "images"
 
 
 def viewer_still(tmp: Path) -> Path:
     with roscore(tmp / "ros") as env, \
-            node(env, tmp / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.3"), \
-            node(env, tmp / "executive.log", "executive.py"), \
-            node(env, tmp / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+            rosrun(env, tmp / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.3"), \
+            rosrun(env, tmp / "executive.log", "executive.py"), \
+            rosrun(env, tmp / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
         page.set_window_size(1400, 1500)
-        page.get(viewer_url(env, viewer, tmp / "viewer.log"))
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         subprocess.run([sys.executable, "-m", "fsa_evolve", "evolve", "--ros", "--task", "reach", "--seed", "6",
                         "--generations", "30", "--out", str(tmp / "run")], env=env, check=True,

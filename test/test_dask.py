@@ -74,7 +74,7 @@ def test_evolve_runs_on_an_existing_cluster_given_by_its_scheduler_address(tmp_p
     import sys
     from pathlib import Path
 
-    from rosutil import free_port, stop_group
+    from fsa_evolve.ros.processes import free_port, stop_group
 
     port = free_port()
     address = f"tcp://127.0.0.1:{port}"

@@ -21,7 +21,7 @@ from typing import Iterator
 import pytest
 import yaml
 
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECK = ROOT / "test" / "rostest" / "executive_check.py"
@@ -211,6 +211,84 @@ def test_a_master_restarted_while_a_node_sets_up_still_gets_its_parameters_back(
             assert code == 1, "the watch did not register the node with the new master"
         finally:
             stop_group(proc)
+
+
+# A task's skill served as it is by serve_task: it says on the blackboard whether it runs
+# under a goal (current_context) and on which world.
+PROBE_TASK = """
+from fsa_evolve.api import Skill, SkillLibrary, SkillSpec, Task
+from fsa_evolve.ros import current_context
+
+
+def probe(values, world, blackboard, rng):
+    blackboard["served"] = current_context() is not None
+    blackboard["world"] = world["name"]
+    return "succeeded"
+
+
+TASK = Task("probe", "a probe", SkillLibrary.of([Skill(SkillSpec("probe", ("succeeded", "failed")), probe)]),
+            lambda rng: {"name": "drawn"}, lambda world, episode: (0.0, True))
+"""
+PROBE_SERVER = """
+import rospy
+from fsa_evolve.ros import serve_task, spin
+from probe_task import TASK
+rospy.init_node("probe_skills", anonymous=True)
+print("serving " + ", ".join(serve_task(TASK, {"name": "given"})), flush=True)
+spin()
+"""
+PROBE_CLIENT = """
+import json
+import rospy
+from fsa_evolve.msg import SkillAction, SkillGoal
+from fsa_evolve.ros.goals import ENDED, GoalClient
+rospy.init_node("probe_client", anonymous=True)
+client = GoalClient("/skills/probe", SkillAction)
+assert client.wait_for_server(30), "no /skills/probe"
+handle = client.send(SkillGoal(skill="probe", params=[], blackboard="{}"))
+assert client.wait(handle, 30) == ENDED, "no result"
+state, result = client.outcome(handle)
+print(json.dumps({"state": state, "outcome": result.outcome, "blackboard": json.loads(result.blackboard)}))
+"""
+
+
+def test_serve_task_serves_a_tasks_skill_as_it_is_on_the_world_given(tmp_path: Path) -> None:
+    """A task's skill, ``run(values, world, blackboard, rng)``, served by ``serve_task`` on a
+    world of the caller's: a goal runs it on that world with its goal's context; the same
+    function run offline sees no context."""
+    (tmp_path / "probe_task.py").write_text(PROBE_TASK)
+    sys.path.insert(0, str(tmp_path))
+    try:
+        from probe_task import TASK
+
+        board: dict = {}
+        assert TASK.library.skills["probe"].run((), {"name": "offline"}, board, None) == "succeeded"
+        assert board == {"served": False, "world": "offline"}
+    finally:
+        sys.path.remove(str(tmp_path))
+        sys.modules.pop("probe_task", None)
+    with roscore(tmp_path / "ros") as env:
+        env = {**env, "PYTHONPATH": os.pathsep.join([str(tmp_path), env.get("PYTHONPATH", "")])}
+        server = subprocess.Popen([sys.executable, "-c", PROBE_SERVER], env=env, stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, text=True, start_new_session=True)
+        try:
+            _Lines(server).wait_for("serving probe")
+            done = subprocess.run([sys.executable, "-c", PROBE_CLIENT], env=env, capture_output=True, text=True,
+                                  timeout=90, start_new_session=True)
+        finally:
+            stop_group(server)
+    assert done.returncode == 0, done.stderr[-2000:]
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    assert seen == {"state": 3, "outcome": "succeeded", "blackboard": {"served": True, "world": "given"}}, seen
+
+
+def test_serve_task_refuses_a_skill_the_task_does_not_have_in_one_line() -> None:
+    from fsa_evolve.errors import FsaEvolveError
+    from fsa_evolve.ros import serve_task
+    from fsa_evolve.tasks import get_task
+
+    with pytest.raises(FsaEvolveError, match=r"^serve_task: task 'grasp' has no skill 'fly' to serve; it has "):
+        serve_task(get_task("grasp"), skills=["fly"])
 
 
 def _pid_of(env: dict, node_name: str) -> int:

@@ -18,7 +18,7 @@ import numpy as np
 import psutil
 import pytest
 
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 REACH = ROOT / "config" / "fsa" / "reach.yaml"

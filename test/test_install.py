@@ -19,7 +19,7 @@ from conftest import ROOT, completed
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import encode, read_phenome
 from fsa_evolve.swarm.station import SimulatedStation
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 VENV_PYTHON = Path(sys.executable)

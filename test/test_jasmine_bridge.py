@@ -12,7 +12,7 @@ import pytest
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import encode, read_phenome
 from fsa_evolve.swarm.station import SimulatedStation
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECK = ROOT / "test" / "rostest" / "jasmine_bridge_check.py"

@@ -15,7 +15,7 @@ import pytest
 
 from fsa_evolve import __version__
 from conftest import completed
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ["fsa_evolve", "fsa_evolve.cli", "fsa_evolve.engine", "fsa_evolve.operators", "fsa_evolve.genome",
@@ -112,7 +112,7 @@ def test_rostest_sees_the_evolve_node_publish_its_progress(tmp_path) -> None:
 @pytest.mark.ros
 def test_ros_flag_without_a_master_is_a_one_line_error(tmp_path) -> None:
     from conftest import assert_one_line_error, cli
-    from rosutil import free_port
+    from fsa_evolve.ros.processes import free_port
 
     done = cli("evolve", "--ros", "--generations", "2", "--population", "10", "--out", str(tmp_path / "r"),
                env={"ROS_MASTER_URI": f"http://127.0.0.1:{free_port()}"}, timeout=60)
@@ -132,13 +132,37 @@ def test_a_two_line_script_can_start_worker_processes(tmp_path) -> None:
     assert (out / "best.yaml").is_file()
 
 
+def test_wait_for_gives_the_first_true_value_or_says_what_it_waited_for() -> None:
+    from fsa_evolve.browser import wait_for
+
+    values = iter([0, "", "yes"])
+    assert wait_for(lambda: next(values), 5, "a value") == "yes"
+    with pytest.raises(AssertionError, match=r"^timed out after 0.1 s waiting for nothing$"):
+        wait_for(lambda: False, 0.1, "nothing")
+
+
+@pytest.mark.ros
+def test_param_when_set_names_the_node_that_exited_before_setting_its_parameter(tmp_path) -> None:
+    from fsa_evolve.ros.processes import param_when_set, rosrun
+
+    log = tmp_path / "viewer.log"
+    with roscore(tmp_path / "ros") as env:
+        with rosrun(env, log, "viewer.py", "_port:=99999") as viewer:
+            with pytest.raises(RuntimeError, match=r"^viewer\.py exited with status 2 before setting /viewer/url: "
+                                                   r".*99999 is not a port"):
+                param_when_set(env, "/viewer/url", viewer, log)
+        with rosrun(env, log, "viewer.py", "_port:=0") as viewer:
+            assert param_when_set(env, "/viewer/url", viewer, log).startswith("http://127.0.0.1:")
+        assert viewer.poll() is not None  # ended with the block
+
+
 @pytest.mark.ros
 def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path, monkeypatch) -> None:
-    """The tests' own roscore (rosutil) survives a port taken between choosing and binding it."""
+    """``roscore`` (fsa_evolve.ros.processes) survives a port taken between choosing and binding it."""
     import socket
 
-    import rosutil
-    from rosutil import master_is_up
+    from fsa_evolve.ros import processes as rosutil
+    from fsa_evolve.ros.processes import master_is_up
 
     with socket.socket() as squatter:
         squatter.bind(("127.0.0.1", 0))
@@ -158,7 +182,7 @@ def test_a_roscore_given_the_port_of_another_masters_does_not_take_that_master_f
     """Two roscores at once (two test workers, two validation workers): the second, handed the
     port the first's master holds, sees a master answer there, finds it is not its own and
     moves to another port, rather than running its tests against the other's master."""
-    import rosutil
+    from fsa_evolve.ros import processes as rosutil
 
     with roscore(tmp_path / "first") as first:
         taken = int(first["ROS_MASTER_URI"].rsplit(":", 1)[1])

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from browser import chromium, severe_errors, wait_for
+from fsa_evolve.browser import chromium, severe_errors, wait_for
 from conftest import cli
 from fsa_evolve.drake.replay import FPS, clips_in
 

@@ -20,7 +20,7 @@ import psutil
 import pytest
 import yaml
 
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, stop_group
 
 from fsa_evolve.drake.robot_sim import GRIPPER_MAX_GAP, RobotSim
 from fsa_evolve.streams import Stream, make_rng

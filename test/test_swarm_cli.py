@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from browser import chromium, wait_for
+from fsa_evolve.browser import chromium, wait_for
 from conftest import assert_one_line_error, cli
 from fsa_evolve.swarm.cli import DEFAULT_START
 from fsa_evolve.swarm.phenome import decode, encode, read_phenome

@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from conftest import ROOT
-from rosutil import roscore
+from fsa_evolve.ros.processes import roscore
 
 README = ROOT / "README.md"
 

@@ -80,7 +80,8 @@ def test_a_task_module_with_a_syntax_error_is_a_one_line_error_naming_its_file_a
 
 def test_a_task_object_built_in_a_script_evolves_the_same_serial_on_a_pool_and_on_dask(tmp_path: Path) -> None:
     """The plain Python API: a Task whose functions are closures in a script's ``__main__``
-    (no worker could import it by name) is carried to pool and Dask workers by value."""
+    (no worker could import it by name) is carried to pool and Dask workers by value, with the
+    mutation the script registered and its config names."""
     script = ROOT / "test" / "data" / "api_script.py"
     outputs = {}
     for workers in ("1", "2", "local:2"):
@@ -95,6 +96,56 @@ def test_a_task_object_built_in_a_script_evolves_the_same_serial_on_a_pool_and_o
     assert one["evaluation"]["trials"] == 60 and len(one["history"]) >= 1
     assert {p.name for p in (tmp_path / "1").iterdir()} >= {"best.yaml", "run.json", "stats.jsonl", "summary.json",
                                                               "checkpoint.json", "fitness.png"}
+
+
+def test_a_registered_mutation_is_used_by_name_from_a_config_file_on_every_executor(here: Path) -> None:
+    """A mutation registered in the task's module and named in a config file: the same run
+    serial, on a pool and on Dask (every worker registers it as it imports the module), and not
+    the run of the default mutation; every wave of the best FSA is at the mutation's full strength."""
+    shutil.copy(ROOT / "test" / "data" / "wave_ops.py", here / "wave_ops.py")
+    (here / "mine.yaml").write_text("mutation: strongest\ngenerations: 10\n")
+    exe = shutil.which("fsa-evolve")
+    for workers, out in (("1", "one"), ("2", "two"), ("local:2", "dask")):
+        done = subprocess.run([exe, "evolve", "--task", "wave_ops:make_task", "--config", "mine.yaml", "--seed", "3",
+                               "--workers", workers, "--out", out], cwd=here, capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 0, done.stderr[-3000:]
+    cli("evolve", "--task", "wave_ops:make_task", "--generations", "10", "--seed", "3", "--out", "default", cwd=here,
+        check=True)
+    one, two, dask, default = ((here / d / "best.yaml").read_text() for d in ("one", "two", "dask", "default"))
+    assert one == two == dask != default
+    waves = [s for s in yaml.safe_load(one)["states"].values() if s["skill"] == "wave"]
+    assert waves and all(s["params"] == [1.0] for s in waves), waves
+
+
+def test_a_registered_operator_that_breaks_is_a_one_line_error_naming_it(here: Path) -> None:
+    (here / "broken_ops.py").write_text(
+        "from fsa_evolve.api import register_mutation, register_selection\n"
+        "from wave_task import make_task\n"
+        "def bad(genome, *, rng, config, specs):\n    raise ValueError('no genome today')\n"
+        "register_mutation('bad', bad)\n"
+        "register_selection('first', lambda fitness, *, rng, size: -1)\n")
+    (here / "bad.yaml").write_text("mutation: bad\ngenerations: 2\n")
+    (here / "first.yaml").write_text("selection: first\ngenerations: 2\n")
+    for config, error in (("bad.yaml", "fsa-evolve: error: task 'broken_ops:make_task': the mutation 'bad' raised "
+                                       "ValueError: no genome today ("),
+                          ("first.yaml", "fsa-evolve: error: task 'broken_ops:make_task': the selection 'first' "
+                                         "returned -1, not an index from 0 to 29")):
+        done = cli("evolve", "--task", "broken_ops:make_task", "--config", config, "--out", config[:-5], cwd=here)
+        *progress, last = done.stderr.strip().splitlines()  # generation 0 is bred before any operator runs
+        assert done.returncode == 2 and last.startswith(error), done.stderr
+        assert all(line.startswith("generation 0/2") for line in progress), done.stderr
+
+
+def test_registering_over_a_built_in_or_another_function_is_refused() -> None:
+    from fsa_evolve.api import register_crossover, register_mutation, register_selection
+
+    with pytest.raises(ValueError, match="'pipeline' is a built-in mutation"):
+        register_mutation("pipeline", lambda genome, **kw: genome)
+    with pytest.raises(ValueError, match="needs a name that is an identifier"):
+        register_crossover("two words", lambda a, b, **kw: (a, b))
+    with pytest.raises(TypeError, match="not callable"):
+        register_selection("nothing", None)
 
 
 def test_the_api_refuses_to_overwrite_a_run_and_checks_its_settings(tmp_path: Path) -> None:
@@ -112,8 +163,10 @@ PUBLIC_API = {
     "fsa_evolve.api": ["ParamSpec", "SkillSpec", "Skill", "SkillFunction", "SkillLibrary", "Blackboard", "Task",
                        "Episode", "DEFAULT_OUTCOMES", "TIMEOUT", "get_task", "SkillFsa", "State", "Plan", "load",
                        "save_fsa", "dump_fsa", "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate",
-                       "draw", "run", "FsaEvolveError", "InputError", "SkillError"],
-    "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param"],
+                       "draw", "run", "FsaEvolveError", "InputError", "SkillError", "Genome", "register_mutation",
+                       "register_crossover", "register_selection"],
+    "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param", "serve_task",
+                       "current_context"],
 }
 
 

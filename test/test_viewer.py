@@ -11,18 +11,16 @@ import subprocess
 import sys
 import threading
 import xmlrpc.client
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
 
 import pytest
 
-from browser import chromium, severe_errors, wait_for
+from fsa_evolve.browser import chromium, severe_errors, wait_for
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.fsa_io import load_fsa
 from fsa_evolve.live import LiveServer, LiveView
 from fsa_evolve.tasks import get_task
-from rosutil import roscore, stop_group
+from fsa_evolve.ros.processes import param_when_set, roscore, rosrun, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 REACH = ROOT / "config" / "fsa" / "reach.yaml"
@@ -134,35 +132,13 @@ def test_a_page_that_stops_reading_is_dropped_not_waited_for(monkeypatch: pytest
 # --- in a real browser, fed by ROS ---
 
 
-@contextmanager
-def node(env: dict, log: Path, *args: str) -> Iterator[subprocess.Popen]:
-    with open(log, "w") as out:
-        proc = subprocess.Popen(["rosrun", "fsa_evolve", *args], env=env, stdout=out, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-    try:
-        yield proc
-    finally:
-        stop_group(proc)
-
-
-def viewer_url(env: dict, proc: subprocess.Popen, log: Path) -> str:
-    master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
-
-    def url() -> str:
-        assert proc.poll() is None, log.read_text()
-        code, _, value = master.getParam("/test_viewer", "/viewer/url")
-        return value if code == 1 else ""
-
-    return wait_for(url, 60, "the viewer's ~url")
-
-
 @pytest.mark.ros
 def test_the_page_follows_the_executive_step_by_step_and_shows_the_outcome(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, \
-            node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.15"), \
-            node(env, tmp_path / "executive.log", "executive.py"), \
-            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
-        url = viewer_url(env, viewer, tmp_path / "viewer.log")
+            rosrun(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=0.15"), \
+            rosrun(env, tmp_path / "executive.log", "executive.py"), \
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        url = param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log")
         page.get(url)
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         page.execute_script(WATCH)
@@ -208,8 +184,8 @@ new MutationObserver(() => {
 @pytest.mark.ros
 def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champion(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, \
-            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
-        page.get(viewer_url(env, viewer, tmp_path / "viewer.log"))
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         page.execute_script(WATCH_PLOT)
         out = tmp_path / "run"
@@ -237,10 +213,10 @@ def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champi
 @pytest.mark.ros
 def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, \
-            node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=3"), \
-            node(env, tmp_path / "executive.log", "executive.py", "_skill_timeout:=0.5"), \
-            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
-        page.get(viewer_url(env, viewer, tmp_path / "viewer.log"))
+            rosrun(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=3"), \
+            rosrun(env, tmp_path / "executive.log", "executive.py", "_skill_timeout:=0.5"), \
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         for number in (1, 2):
             done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH)], env=env, capture_output=True,
@@ -258,10 +234,10 @@ def test_the_page_shows_why_a_run_was_aborted_and_switches_to_the_next_run(tmp_p
 @pytest.mark.ros
 def test_a_run_whose_executive_dies_is_shown_stopped_not_live(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, \
-            node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=2"), \
-            node(env, tmp_path / "executive.log", "executive.py") as executive, \
-            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
-        page.get(viewer_url(env, viewer, tmp_path / "viewer.log"))
+            rosrun(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2", "_delay:=2"), \
+            rosrun(env, tmp_path / "executive.log", "executive.py") as executive, \
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log"))
         wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
         with open(tmp_path / "run_fsa.log", "w") as out:
             client = subprocess.Popen(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH), "--wait", "60"], env=env,
@@ -282,15 +258,16 @@ def test_a_run_whose_executive_dies_is_shown_stopped_not_live(tmp_path: Path) ->
 def test_after_a_roscore_restart_the_viewer_registers_again_and_follows_the_next_run(tmp_path: Path) -> None:
     cores: list = []
     with roscore(tmp_path / "ros", handle=cores) as env, \
-            node(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer:
-        url = viewer_url(env, viewer, tmp_path / "viewer.log")
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer:
+        url = param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log")
         cores[0].kill()
         cores[0].start()
-        assert viewer_url(env, viewer, tmp_path / "viewer.log") == url  # its ~url is back on the new master
+        # its ~url is back on the new master
+        assert param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log") == url
         master = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
         wait_for(lambda: master.lookupNode("/test", "/viewer")[0] == 1, 30, "the viewer in the new master")
-        with node(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2"), \
-                node(env, tmp_path / "executive.log", "executive.py"):
+        with rosrun(env, tmp_path / "skills.log", "skill_server.py", "_task:=reach", "_seed:=2"), \
+                rosrun(env, tmp_path / "executive.log", "executive.py"):
             done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(REACH)], env=env, capture_output=True,
                                   text=True, timeout=120, start_new_session=True)
             assert "succeeded after" in done.stdout, done.stdout + done.stderr
@@ -315,7 +292,7 @@ def test_viewer_true_on_a_launch_file_starts_the_viewer_beside_the_executive(tmp
             launch = subprocess.Popen(["roslaunch", "fsa_evolve", "robot.launch", "viewer:=true", "viewer_port:=0"],
                                       env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
         try:
-            url = viewer_url(env, launch, log)
+            url = param_when_set(env, "/viewer/url", launch, log)
             host, port = url.split("//")[1].strip("/").split(":")
             page = http.client.HTTPConnection(host, int(port), timeout=10)
             page.request("GET", "/state")

@@ -19,6 +19,17 @@ state's parameters in the skill's units (``ParamSpec.lo .. hi``), ``world`` what
 ``Task.make_world(rng)`` made, ``blackboard`` a dict the states share, ``rng`` the episode's
 numpy Generator (the only source of randomness, so a seed decides everything). ``score(world,
 episode) -> (fitness, success)`` is minimised: 0 is a clean success.
+
+Operators of one's own are registered by name and then named in a config like the built-in
+ones (``mutation: mine``): ``register_mutation(name, fn)`` with ``fn(genome, *, rng, config,
+specs) -> Genome``, ``register_crossover(name, fn)`` with ``fn(a, b, *, rng, config, specs) ->
+(Genome, Genome)`` (the first child is used), ``register_selection(name, fn)`` with
+``fn(fitness, *, rng, size) -> index`` (fitness minimised). A ``Genome`` is a networkx
+MultiDiGraph of states (``genome.graph``, ``genome.start``); an operator copies it
+(``genome.copy()``) and keeps every state's one edge per outcome, its parameters in 0 .. 1,
+and every state reachable from the start (``fsa_evolve.genome.prune``). Register in the
+module that defines the task, so that every worker which imports it registers them too; with
+a ``Task`` built in a script, the registered operators travel to the workers with it.
 """
 
 from __future__ import annotations
@@ -36,6 +47,8 @@ from fsa_evolve.evaluation import evaluate_fsa
 from fsa_evolve.executors import make_executor
 from fsa_evolve.fsa import DEFAULT_OUTCOMES, TIMEOUT, Episode, SkillFsa, State
 from fsa_evolve.fsa_io import dump_fsa, read_fsa_document, save_fsa
+from fsa_evolve.genome import Genome
+from fsa_evolve.operators import register
 from fsa_evolve.runtime import Plan, load_plan
 from fsa_evolve.runtime import run_fsa as _run_fsa
 from fsa_evolve.skills import Blackboard, ParamSpec, Skill, SkillFunction, SkillLibrary, SkillSpec
@@ -52,6 +65,8 @@ __all__ = [
     "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate", "draw", "run",
     # errors
     "FsaEvolveError", "InputError", "SkillError",
+    # operators of one's own
+    "Genome", "register_mutation", "register_crossover", "register_selection",
 ]
 
 
@@ -131,6 +146,21 @@ def run(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, seed: int = 1, budg
     world = task.make_world(rng) if world is None else world
     episode = _run_fsa(_fsa(fsa, task), task.all_skills, world, rng=rng, budget=budget or _config(task, None).budget)
     return world, episode
+
+
+def register_mutation(name: str, fn: Any) -> None:
+    """Make ``fn(genome, *, rng, config, specs) -> Genome`` the mutation a config calls ``name``."""
+    register("mutation", name, fn)
+
+
+def register_crossover(name: str, fn: Any) -> None:
+    """Make ``fn(a, b, *, rng, config, specs) -> (Genome, Genome)`` the crossover a config calls ``name``."""
+    register("crossover", name, fn)
+
+
+def register_selection(name: str, fn: Any) -> None:
+    """Make ``fn(fitness, *, rng, size) -> index`` the selection a config calls ``name``."""
+    register("selection", name, fn)
 
 
 def draw(fsa: SkillFsa | Plan | str | Path, task: TaskRef, path: str | Path, *, title: str = "") -> Path:

@@ -24,7 +24,8 @@ from fsa_evolve.executors import Executor, collect
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import Genome, from_data, genome_to_fsa, random_genome, to_data
 from fsa_evolve.streams import Stream, make_rng, resumed_rng
-from fsa_evolve.operators import CROSSOVERS, MUTATIONS, SELECTIONS
+from fsa_evolve.errors import UserCodeError, user_code_error
+from fsa_evolve.operators import BUILT_IN, REGISTRIES, registered
 from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
 
 CONFIRM_TRIALS = 100  # fresh scenarios on which a candidate champion is re-tested
@@ -104,17 +105,48 @@ class _Decoded:
 _decoded = PerThread(_Decoded)
 
 
+def _operate(task: Task, kind: str, name: str, *args: Any, **kwargs: Any) -> Any:
+    """The ``kind`` operator ``name`` applied; a registered one is user code: what it raises,
+    or a result that is not a genome (two, for a crossover; an index into the fitness, for a
+    selection), is one line naming it."""
+    fn = REGISTRIES[kind][name]
+    if name in BUILT_IN[kind]:
+        return fn(*args, **kwargs)
+    try:
+        result = fn(*args, **kwargs)
+    except Exception as exc:  # noqa: BLE001 -- user code: any failure becomes one line
+        raise user_code_error(task.name, f"the {kind} '{name}'", exc) from None
+    if kind == "selection":
+        if isinstance(result, (int, np.integer)) and not isinstance(result, bool) and 0 <= result < len(args[0]):
+            return int(result)
+        raise UserCodeError(f"task '{task.name}': the selection '{name}' returned {result!r}, not an index "
+                            f"from 0 to {len(args[0]) - 1}")
+    genomes = result if kind == "crossover" and isinstance(result, tuple) and len(result) == 2 else (result,)
+    if kind == "crossover" and len(genomes) != 2 or not all(isinstance(g, Genome) for g in genomes):
+        wanted = "a tuple of two Genomes" if kind == "crossover" else "a Genome"
+        raise UserCodeError(f"task '{task.name}': the {kind} '{name}' returned {type(result).__name__}, "
+                            f"not {wanted}")
+    return result
+
+
 @dataclass(frozen=True)
 class Breeder:
-    """``Job -> (child genome data, its Score)``; runs in workers."""
+    """``Job -> (child genome data, its Score)``; runs in workers.
+
+    ``operators``: registered operators the config names, carried to the workers with a task
+    that goes by value (a task that goes by name registers its operators again as a worker
+    imports its module)."""
 
     task: TaskRef
     seed: int
     config: EvolutionConfig
+    operators: tuple[tuple[str, str, Any], ...] = ()
 
     def __call__(self, job: Job) -> tuple[GenomeData, Score]:
         config = self.config
         task = as_task(self.task)
+        for kind, name, fn in self.operators:
+            REGISTRIES[kind].setdefault(name, fn)
         specs = task.library.specs
         decoded = _decoded.value
         rng = make_rng(self.seed, Stream.VARIATION, job.generation, job.index)
@@ -126,9 +158,9 @@ class Breeder:
             genome = parent
             if not job.elite:
                 if len(job.parents) == 2:
-                    genome = CROSSOVERS[config.crossover](parent, decoded.genome(job.parents[1]), rng=rng,
-                                                          config=config, specs=specs)[0]
-                genome = MUTATIONS[config.mutation](genome, rng=rng, config=config, specs=specs)
+                    genome = _operate(task, "crossover", config.crossover, parent, decoded.genome(job.parents[1]),
+                                      rng=rng, config=config, specs=specs)[0]
+                genome = _operate(task, "mutation", config.mutation, genome, rng=rng, config=config, specs=specs)
             data = job.parents[0] if genome is parent else to_data(genome)
         evaluator = GenerationEvaluator(self.task, self.seed, config.trials, config.budget)
         evaluation = evaluator((decoded.fsa(data, genome), job.generation))
@@ -152,7 +184,7 @@ class Engine:
         self.reporters = list(reporters)
         self.specs = task.library.specs
         self.ref = task_ref(task)  # how jobs name the task: by name, or the task itself
-        self.breeder = Breeder(self.ref, seed, config)
+        self.breeder = Breeder(self.ref, seed, config, registered(config) if isinstance(self.ref, Task) else ())
 
     @property
     def identity(self) -> dict[str, Any]:
@@ -234,11 +266,13 @@ class Engine:
         jobs = [Job(g, first + k, (state.population[i],), elite=True, source=i) for k, i in enumerate(order)]
         if migrant is not None:
             jobs.append(Job(g, first + len(jobs), (state.population[migrant],), elite=True, source=migrant))
-        select = SELECTIONS[config.selection]
+        def select() -> int:
+            return _operate(self.task, "selection", config.selection, fitness, rng=rng, size=config.tournament_size)
+
         while len(jobs) < count:
-            i = select(fitness, rng=rng, size=config.tournament_size)
+            i = select()
             if rng.random() < config.p_crossover:
-                j = select(fitness, rng=rng, size=config.tournament_size)
+                j = select()
                 parents: tuple[GenomeData, ...] = (population[i], population[j])
             else:
                 parents = (population[i],)

@@ -9,7 +9,7 @@ new genomes that are valid (every outcome bound, every state reachable, paramete
 from __future__ import annotations
 
 from collections import deque
-from typing import Callable, Protocol
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -259,8 +259,9 @@ def crossover_subgraph(
     return _implant(a, region_a, b, region_b, rng), _implant(b, region_b, a, region_a, rng)
 
 
-# The registries the config's ``mutation`` and ``crossover`` name (the defaults first): add an
-# operator of the same contract here to make it a choice.
+# The registries the config's ``mutation``, ``crossover`` and ``selection`` name (the defaults
+# first); ``register`` (``fsa_evolve.api.register_mutation`` and the like) adds one of the same
+# contract.
 MUTATIONS: dict[str, Callable[..., Genome]] = {
     "pipeline": mutate,
     "add_node": mutate_add_node,
@@ -293,3 +294,42 @@ SELECTIONS: dict[str, Callable[..., int]] = {
     "tournament": select_tournament,
     "roulette": select_roulette,
 }
+
+REGISTRIES: dict[str, dict[str, Callable[..., Any]]] = {
+    "mutation": MUTATIONS, "crossover": CROSSOVERS, "selection": SELECTIONS}
+BUILT_IN = {kind: frozenset(registry) for kind, registry in REGISTRIES.items()}
+
+
+def _same(a: Callable[..., Any], b: Callable[..., Any]) -> bool:
+    """The same function, or the same one defined again (a module imported once more, a
+    function that came by value to a worker)."""
+    if a is b:
+        return True
+    name = getattr(a, "__qualname__", None)
+    return name is not None and (a.__module__, name) == (getattr(b, "__module__", None),
+                                                         getattr(b, "__qualname__", None))
+
+
+def register(kind: str, name: str, fn: Callable[..., Any]) -> None:
+    """Make ``fn`` the ``kind`` operator (mutation, crossover or selection) called ``name``,
+    the name an evolution config gives. A built-in name, or a name taken by another function,
+    is refused; registering the same function again is allowed."""
+    if kind not in REGISTRIES:
+        raise ValueError(f"no operator kind {kind!r}; the kinds are {', '.join(REGISTRIES)}")
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"a {kind} needs a name that is an identifier, not {name!r}")
+    if not callable(fn):
+        raise TypeError(f"the {kind} {name!r} is {fn!r}, which is not callable")
+    registry = REGISTRIES[kind]
+    if name in BUILT_IN[kind]:
+        raise ValueError(f"{name!r} is a built-in {kind}; register yours under another name")
+    if name in registry and not _same(registry[name], fn):
+        raise ValueError(f"a {kind} named {name!r} is registered already ({registry[name].__qualname__})")
+    registry[name] = fn
+
+
+def registered(config: OperatorConfig) -> tuple[tuple[str, str, Callable[..., Any]], ...]:
+    """The operators ``config`` names that were registered, not built in: (kind, name, fn)."""
+    return tuple((kind, getattr(config, kind), REGISTRIES[kind][getattr(config, kind)])
+                 for kind in ("mutation", "crossover")
+                 if getattr(config, kind) not in BUILT_IN[kind] and getattr(config, kind) in REGISTRIES[kind])

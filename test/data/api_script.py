@@ -1,10 +1,11 @@
-"""A script that builds its task in place (closures, nothing a worker could import by name) and
-evolves it through fsa_evolve.api on the executor named on its command line."""
+"""A script that builds its task in place (closures, nothing a worker could import by name),
+registers a mutation of its own, and evolves the task with it through fsa_evolve.api on the
+executor named on its command line."""
 
 import json
 import sys
 
-from fsa_evolve.api import ParamSpec, Skill, SkillLibrary, SkillSpec, Task, evaluate, evolve
+from fsa_evolve.api import ParamSpec, Skill, SkillLibrary, SkillSpec, Task, evaluate, evolve, register_mutation
 
 
 def build(threshold: float) -> Task:
@@ -35,9 +36,22 @@ def build(threshold: float) -> Task:
                 defaults={"population": 24, "generations": 8, "trials": 6, "budget": 8})
 
 
+def press_harder(genome, *, rng, config, specs):
+    """A copy whose switches press a random amount harder (never past 1)."""
+    child = genome.copy()
+    for node in child.states():
+        if child.skill(node) == "switch":
+            (press,) = child.params(node)
+            child.graph.nodes[node]["params"] = (min(1.0, press + float(rng.uniform(0.0, 0.3))),)
+    return child
+
+
+register_mutation("press_harder", press_harder)
+
+
 if __name__ == "__main__":
     workers = sys.argv[1] if sys.argv[1].startswith("local:") else int(sys.argv[1])
     task = build(0.6)
-    result = evolve(task, seed=4, workers=workers, out=sys.argv[2])
+    result = evolve(task, seed=4, config={"mutation": "press_harder"}, workers=workers, out=sys.argv[2])
     summary = evaluate(task, result.best, trials=60, workers=workers)
     print(json.dumps({"states": len(result.best), "history": result.history, "evaluation": summary}))

@@ -2,10 +2,13 @@
 bridge, evolution status; thin adapters onto the core.
 
 The public part, for a package of one's own: ``serve_skill`` (a spec and a function as a
-skill the executive calls, with its contract in ``fsa_evolve.ros.serve``), ``SkillContext``,
-``spin``.
+skill the executive calls, with its contract in ``fsa_evolve.ros.serve``), ``serve_task`` (a
+task's skills as they are), ``current_context`` (a task's skill's goal, when served),
+``SkillContext``, ``spin``.
 """
 
-from fsa_evolve.ros.serve import Preempted, SkillContext, TimedOut, serve_skill, spec_to_param, spin
+from fsa_evolve.ros.serve import Preempted, SkillContext, TimedOut, current_context, serve_skill, serve_task, \
+    spec_to_param, spin
 
-__all__ = ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param"]
+__all__ = ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param", "serve_task",
+           "current_context"]

@@ -13,6 +13,11 @@
                 open_gripper)
     spin()
 
+A task's skills, ``run(values, world, blackboard, rng)`` as evolution runs them, are served
+as they are by ``serve_task(task, world)``; such a skill reaches its goal through
+``current_context()`` (None when evolution or validation runs it), so one function serves
+offline and on the robot.
+
 The contract the executive relies on:
 
 - The action is ``fsa_evolve/Skill`` at ``/skills/<name>``: goal ``skill``, ``params`` (the
@@ -36,15 +41,19 @@ from __future__ import annotations
 import json
 import threading
 import time
-from typing import Any, Callable
+from typing import TYPE_CHECKING, Any, Callable, Sequence
 
 import actionlib
 import rospy
 
-from fsa_evolve.errors import FsaEvolveError
+from fsa_evolve.errors import FsaEvolveError, user_code_error
 from fsa_evolve.msg import SkillAction, SkillFeedback, SkillResult
 from fsa_evolve.ros.master import MasterWatch, master_pid
-from fsa_evolve.skills import Blackboard, SkillSpec
+from fsa_evolve.skills import Blackboard, Skill, SkillSpec
+from fsa_evolve.streams import Stream, make_rng
+
+if TYPE_CHECKING:
+    from fsa_evolve.tasks import Task
 
 
 class Preempted(Exception):
@@ -89,6 +98,14 @@ class SkillContext:
 
 # fn(values in the skill's units, blackboard, context) -> outcome
 ServedFunction = Callable[[tuple[float, ...], Blackboard, SkillContext], str]
+
+_RUNNING = threading.local()  # the context of the goal a served skill runs in this thread
+
+
+def current_context() -> SkillContext | None:
+    """The ``SkillContext`` of the goal the calling thread's skill serves; None outside a
+    served skill (a skill run by evolution, evaluation or validation)."""
+    return getattr(_RUNNING, "context", None)
 
 
 def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
@@ -137,7 +154,11 @@ class ServedSkill:
         try:
             with self.lock:
                 context.check()
-                outcome = self.fn(tuple(goal.params), board, context)
+                _RUNNING.context = context
+                try:
+                    outcome = self.fn(tuple(goal.params), board, context)
+                finally:
+                    _RUNNING.context = None
             context.check()
         except Preempted:
             self.server.set_preempted(SkillResult(outcome="", reason="preempted", blackboard=goal.blackboard))
@@ -172,6 +193,34 @@ def serve_skill(spec: SkillSpec, fn: ServedFunction, *, timeout: float | None = 
     served = ServedSkill(spec, fn, timeout=timeout, backend=backend, lock=lock)
     _SERVED[spec.name] = served
     return served
+
+
+def serve_task(task: "Task", world: Any = None, *, seed: int = 1, skills: Sequence[str] | None = None,
+               timeout: float | None = None, backend: str = "python") -> dict[str, ServedSkill]:
+    """Serve ``task``'s skills (``Task.served_skills``, or those named in ``skills``) as they
+    are: each ``run(values, world, blackboard, rng)`` at ``/skills/<name>``, acting on
+    ``world`` (default: the task's own world, drawn from the stream ``(seed, SKILL_SERVER,
+    0)``) with the random stream ``(seed, SKILL_SERVER, 1)``, one skill at a time (one lock),
+    as the skill server node serves a built-in task. After ``rospy.init_node``; then ``spin()``.
+    """
+    library = task.served_skills
+    names = list(library.skills) if skills is None else list(skills)
+    unknown = sorted(set(names) - set(library.skills))
+    if unknown:
+        raise FsaEvolveError(f"serve_task: task '{task.name}' has no skill {unknown[0]!r} to serve; it has "
+                             + ", ".join(library.skills))
+    if world is None:
+        try:
+            world = task.make_world(make_rng(seed, Stream.SKILL_SERVER, 0))
+        except Exception as exc:  # a user's world generator: one line, as any user code
+            raise user_code_error(task.name, "make_world", exc) from None
+    rng, lock = make_rng(seed, Stream.SKILL_SERVER, 1), threading.Lock()
+
+    def served(skill: Skill) -> ServedFunction:
+        return lambda values, board, context: skill.run(values, world, board, rng)
+
+    return {name: serve_skill(library.skills[name].spec, served(library.skills[name]), timeout=timeout,
+                              backend=backend, lock=lock) for name in names}
 
 
 def republish_specs() -> None:

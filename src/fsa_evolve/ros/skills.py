@@ -16,9 +16,9 @@ the ros backend's skills did and saw, one line each.
 Parameters: ``~task`` (reach; ``package.module:factory`` for a task of one's own, looked for
 in ``~base_dir`` too), ``~backend`` (symbolic), ``~seed`` (1: scenario (seed, 12, 0),
 skill noise (seed, 12, 1); the ros backend's IK restarts (seed, 6, trial, 2)), ``~delay``
-(0 s: extra time each skill takes, as a real one would), ``~skills`` (default: every skill of
-the task's world, ``Task.all_skills``, but ``fsa:`` ones, which the executive runs itself,
-plus the skills those call), ``~robot`` (ros).
+(0 s: extra time each skill takes, as a real one would), ``~skills`` (default:
+``Task.served_skills``: every skill of the task's world but ``fsa:`` ones, which the
+executive runs itself, plus the skills those call), ``~robot`` (ros).
 """
 
 from __future__ import annotations
@@ -33,10 +33,9 @@ from std_msgs.msg import String
 
 from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.ros.serve import ServedFunction, SkillContext, serve_skill, spin
-from fsa_evolve.skills import Skill, SkillLibrary
+from fsa_evolve.skills import Skill
 from fsa_evolve.streams import Stream, make_rng
 from fsa_evolve.srv import ResetWorld, ResetWorldResponse
-from fsa_evolve.runtime import PREFIX
 from fsa_evolve.tasks import DEFAULT_TASK, get_task
 from fsa_evolve.tasks.manipulation import SKILLS
 
@@ -63,14 +62,7 @@ class SkillServer:
 
             self.robot = RosRobot(robot_params(get_param("~robot", {})))
             self.events = rospy.Publisher("~events", String, queue_size=100)
-        # Every skill of the task's world but fsa: ones (the executive runs those itself), and
-        # what the task's fsa: skills call.
-        served = {s.name: s for s in self.task.all_skills.skills.values() if not s.name.startswith(PREFIX)}
-        for skill in self.task.library.skills.values():
-            inner = getattr(skill.run, "library", None)
-            if isinstance(inner, SkillLibrary):
-                served.update({s.name: s for s in inner.skills.values() if s.name not in served})
-        served = list(served.values())
+        served = list(self.task.served_skills.skills.values())
         if self.backend == "ros":
             unknown = sorted({s.name for s in served} - set(ROBOT_SKILLS))
             if unknown:

@@ -39,6 +39,19 @@ class Task:
         extra = [s for s in self.world_skills.skills.values() if s.name not in self.library]
         return SkillLibrary.of([*self.library.skills.values(), *extra])
 
+    @cached_property
+    def served_skills(self) -> SkillLibrary:
+        """What a skill server serves for this task: every skill of ``all_skills`` but ``fsa:``
+        ones (the executive runs those itself), then the skills those ``fsa:`` skills call."""
+        from fsa_evolve.runtime import PREFIX
+
+        served = {s.name: s for s in self.all_skills.skills.values() if not s.name.startswith(PREFIX)}
+        for skill in self.library.skills.values():
+            inner = getattr(skill.run, "library", None)
+            if isinstance(inner, SkillLibrary):
+                served.update({s.name: s for s in inner.skills.values() if s.name not in served})
+        return SkillLibrary.of(served.values())
+
 
 def _grasp() -> Task:
     from fsa_evolve.tasks.grasp import make_task

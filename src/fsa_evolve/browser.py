@@ -1,5 +1,6 @@
-"""A real browser for tests: Debian's chromium, headless, driven by its chromedriver through
-Selenium, with a profile of its own and no network beyond this machine."""
+"""A real browser for tests, benches and the docs' pictures: Debian's chromium, headless,
+driven by its chromedriver through Selenium, with a profile of its own and no network beyond
+this machine; and ``wait_for``, the wait on a condition with a timeout that they all use."""
 
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ def chromium() -> Iterator[Any]:
     from selenium.webdriver.chrome.service import Service
 
     if shutil.which(CHROMEDRIVER) is None or shutil.which(CHROMIUM) is None:
-        raise RuntimeError("chromium and chromium-driver are not installed: run the tests through 'make test'")
+        raise RuntimeError("chromium and chromium-driver are not installed: 'make deps' installs them")
     profile = tempfile.mkdtemp(prefix="fsa-evolve-chromium-")
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
