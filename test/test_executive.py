@@ -14,14 +14,13 @@ import subprocess
 import sys
 import threading
 import time
-from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import ContextManager
 
 import pytest
 import yaml
 
-from fsa_evolve.ros.processes import roscore, stop_group
+from fsa_evolve.ros.processes import roscore, rosrun, stop_group
 
 ROOT = Path(__file__).resolve().parents[1]
 CHECK = ROOT / "test" / "rostest" / "executive_check.py"
@@ -31,19 +30,12 @@ STACK_APPROACH = ROOT / "config" / "fsa" / "stack_approach.yaml"
 pytestmark = pytest.mark.ros
 
 
-@contextmanager
-def node(env: dict, *args: str) -> Iterator[subprocess.Popen]:
-    """A node in its own process group, its output in a file of the roscore's log folder (an
-    unread pipe would stop a talkative node once full)."""
+def node(env: dict, *args: str) -> ContextManager[subprocess.Popen]:
+    """``rosrun``, its output in a file of the roscore's log folder (an unread pipe would stop
+    a talkative node once full)."""
     folder = Path(env["ROS_LOG_DIR"])
     folder.mkdir(parents=True, exist_ok=True)
-    with open(folder / f"{args[0]}-{time.monotonic_ns()}.out", "w") as out:
-        proc = subprocess.Popen(["rosrun", "fsa_evolve", *args], env=env, stdout=out, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-    try:
-        yield proc
-    finally:
-        stop_group(proc)
+    return rosrun(env, folder / f"{args[0]}-{time.monotonic_ns()}.out", *args)
 
 
 def check(env: dict, *args: str, timeout: float = 120) -> dict:
