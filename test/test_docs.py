@@ -20,6 +20,22 @@ def test_results_and_performance_are_what_the_result_files_give():
     assert done.returncode == 0, done.stdout + done.stderr
 
 
+def test_the_api_and_configuration_references_are_what_the_code_documents():
+    """docs/api.md and docs/config.md are current, and every name of the public API has a docstring."""
+    done = subprocess.run([sys.executable, str(ROOT / "bench" / "make_reference.py"), "--check"], capture_output=True,
+                          text=True, timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_every_setting_is_in_the_configuration_reference_with_its_default():
+    from fsa_evolve.config import FIELDS
+
+    rows = {line.split("|")[1].strip(" `"): line.split("|")[2].strip()
+            for line in (ROOT / "docs" / "config.md").read_text().splitlines() if line.startswith("| `")}
+    assert set(rows) == set(FIELDS)
+    assert rows["population"] == "100" and rows["target_success"] == "none" and rows["resample"] == "false"
+
+
 def test_every_cited_result_file_exists_and_records_its_provenance():
     cited = {name for doc in DOCS for name in re.findall(r"bench/results/([\w.-]+\.json)", doc.read_text())}
     assert {"upload.json", "drake_odds.json", "seeds-reach.json", "swarm_experiments.json", "engine.json"} <= cited

@@ -165,14 +165,15 @@ PUBLIC_API = {
                        "save_fsa", "dump_fsa", "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate",
                        "draw", "run", "FsaEvolveError", "InputError", "SkillError", "Genome", "register_mutation",
                        "register_crossover", "register_selection"],
-    "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param", "serve_task",
+    "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "serve_task",
                        "current_context"],
 }
 
 
 @pytest.mark.parametrize("module", sorted(PUBLIC_API))
 def test_the_public_api_keeps_its_names(module: str) -> None:
-    """What a package of one's own imports: a name may be added here, never silently dropped."""
+    """What a package of one's own imports: a name may be added here, never silently dropped
+    (CHANGELOG.md says when one was)."""
     import importlib
 
     imported = importlib.import_module(module)

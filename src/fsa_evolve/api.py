@@ -1,7 +1,8 @@
 """The public API: what a package of one's own imports to declare skills, build a task, and
 evolve, evaluate, draw and run FSAs of it. These names are kept stable; the rest of
-``fsa_evolve`` is the implementation and may change. ``fsa_evolve.ros.serve_skill`` serves
-each of a task's skills to the executive.
+``fsa_evolve`` is the implementation and may change (``docs/api.md`` lists the names,
+``CHANGELOG.md`` their changes). ``fsa_evolve.ros.serve_task`` serves a task's skills to the
+executive.
 
     from fsa_evolve.api import ParamSpec, Skill, SkillLibrary, SkillSpec, Task, evolve
 

@@ -18,57 +18,79 @@ from fsa_evolve.inputs import read_yaml
 
 
 def _setting(default: Any, kind: str, *, minimum: int | None = None, maximum: int | None = None, choices: str = "",
-             optional: bool = False) -> Any:
+             optional: bool = False, doc: str) -> Any:
     """A field with its check beside it: ``kind`` is int, bool, prob (a probability), nonneg (a
     number >= 0), number or choice (a name in the registry ``choices`` of fsa_evolve.operators);
     a value may be None (off) when its default is, or when ``optional``. ``maximum`` caps a size
-    that takes memory or time in proportion, so that a typo is refused before the work starts."""
+    that takes memory or time in proportion, so that a typo is refused before the work starts;
+    ``doc`` says what it does, for the configuration reference."""
     return field(default=default, metadata={"kind": kind, "minimum": minimum, "maximum": maximum, "choices": choices,
-                                            "optional": optional or default is None})
+                                            "optional": optional or default is None, "doc": doc})
 
 
 @dataclass(frozen=True)
 class EvolutionConfig:
-    population: int = _setting(100, "int", minimum=2, maximum=100_000)
-    generations: int = _setting(200, "int", minimum=1, maximum=1_000_000)
-    elitism: int = _setting(2, "int", minimum=0)
-    selection: str = _setting("tournament", "choice", choices="SELECTIONS")  # or "roulette"
-    tournament_size: int = _setting(3, "int", minimum=1)
-    trials: int = _setting(10, "int", minimum=1, maximum=100_000)  # episodes per evaluation, each on a fresh scenario
-    budget: int = _setting(30, "int", minimum=1, maximum=100_000)  # steps per episode before the machine ends with 'timeout'
-    initial_states: int = _setting(12, "int", minimum=1, maximum=1_000)  # random states per initial genome, before pruning
-    max_states: int = _setting(40, "int", minimum=1, maximum=1_000)
-    mutation: str = _setting("pipeline", "choice", choices="MUTATIONS")  # the operator a child gets
-    crossover: str = _setting("subgraph", "choice", choices="CROSSOVERS")  # with p_crossover, before mutation
-    p_crossover: float = _setting(0.2, "prob")
-    p_add_node: float = _setting(0.2, "prob")
-    p_delete_node: float = _setting(0.1, "prob")
-    p_mutate_node: float = _setting(0.1, "prob")
-    p_big_change: float = _setting(0.25, "prob")
-    p_new_start: float = _setting(0.05, "prob")
-    sigma: float = _setting(0.05, "nonneg")
-    size_penalty: float = _setting(0.002, "nonneg")  # added to fitness per state: prefer small FSAs among equals
-    target_fitness: float | None = _setting(None, "number")  # stop when the generation's best reaches it
-    stall_generations: int | None = _setting(None, "int", minimum=1)  # stop after this many generations
-    # without improvement
-    # The staged stop rule (fsa_evolve.stopping): with a target success rate, a generation's best
-    # that reaches the target fitness is re-tested on up to 3,000 fresh scenarios and passes only
-    # when an exact binomial test puts it above target_success - target_margin (5 % error over
-    # the run); a margin of 0 asks for the target itself.
-    target_success: float | None = _setting(None, "prob")
-    target_margin: float = _setting(0.02, "prob")
-    # Elites keep the trials of every generation they lived through; genomes are ranked by their
-    # mean over all their trials, shrunk towards the population's mean by one evaluation's worth
-    # (fsa_evolve.engine.Engine.fitness), and the best so far is the one that leads now.
-    resample: bool = _setting(False, "bool")
-    holdout_every: int | None = _setting(10, "int", minimum=1, optional=True)  # re-test the best so far on the fixed
-    holdout_trials: int = _setting(100, "int", minimum=1, maximum=100_000)  # held-out scenarios every so many generations
-    islands: int = _setting(1, "int", minimum=1, maximum=1_000)  # populations that evolve apart, the best of each
-    migration_every: int = _setting(10, "int", minimum=1)  # moving to the next island this often
-    restart_after: int | None = _setting(None, "int", minimum=1)  # stalled generations before the
-    # population restarts from the best so far: half its mutants, half new random genomes
+    """The settings of an evolution (``docs/config.md`` lists them, made from the fields below)."""
+
+    population: int = _setting(100, "int", minimum=2, maximum=100_000, doc="genomes per generation")
+    generations: int = _setting(200, "int", minimum=1, maximum=1_000_000, doc="generations at most")
+    elitism: int = _setting(2, "int", minimum=0, doc="the best genomes carried over unchanged each generation")
+    selection: str = _setting("tournament", "choice", choices="SELECTIONS",
+                              doc="how parents are chosen: tournament, roulette, or one registered")
+    tournament_size: int = _setting(3, "int", minimum=1, doc="entrants of a tournament, drawn with replacement")
+    trials: int = _setting(10, "int", minimum=1, maximum=100_000,
+                           doc="episodes per evaluation, each on a fresh scenario")
+    budget: int = _setting(30, "int", minimum=1, maximum=100_000,
+                           doc="steps per episode before the machine ends with 'timeout'")
+    initial_states: int = _setting(12, "int", minimum=1, maximum=1_000,
+                                   doc="random states per initial genome, before pruning")
+    max_states: int = _setting(40, "int", minimum=1, maximum=1_000, doc="states a mutation may grow a genome to")
+    mutation: str = _setting("pipeline", "choice", choices="MUTATIONS",
+                             doc="the operator a child gets: pipeline (each mutation with its probability "
+                                 "below), one of the single mutations, or one registered")
+    crossover: str = _setting("subgraph", "choice", choices="CROSSOVERS",
+                              doc="the operator of two parents, with p_crossover, before mutation")
+    p_crossover: float = _setting(0.2, "prob", doc="chance a child has two parents")
+    p_add_node: float = _setting(0.2, "prob", doc="pipeline: chance of a new state")
+    p_delete_node: float = _setting(0.1, "prob", doc="pipeline: chance a state is removed")
+    p_mutate_node: float = _setting(0.1, "prob", doc="pipeline: chance per state of a change (one "
+                                                                 "edge redirected and its parameters perturbed)")
+    p_big_change: float = _setting(0.25, "prob",
+                                   doc="pipeline: of those changes, the share that draws the state anew, "
+                                       "skill and parameters (the \"big change\")")
+    p_new_start: float = _setting(0.05, "prob", doc="pipeline: chance the start moves to another state")
+    sigma: float = _setting(0.05, "nonneg", doc="the Gaussian step of a parameter (parameters run 0 to 1)")
+    size_penalty: float = _setting(0.002, "nonneg",
+                                   doc="added to fitness per state: prefer small FSAs among equals")
+    target_fitness: float | None = _setting(None, "number",
+                                            doc="stop when the generation's best reaches it (and, with "
+                                                "target_success, passes the stop test)")
+    stall_generations: int | None = _setting(None, "int", minimum=1,
+                                             doc="stop after this many generations without improvement")
+    target_success: float | None = _setting(None, "prob",
+                                            doc="the staged stop rule (fsa_evolve.stopping): a generation's "
+                                                "best that reaches target_fitness is re-tested on up to 3,000 "
+                                                "fresh scenarios and passes only when an exact binomial test puts "
+                                                "it above target_success - target_margin (5 % error over the run)")
+    target_margin: float = _setting(0.02, "prob", doc="the stop test's margin; 0 asks for target_success itself")
+    resample: bool = _setting(False, "bool",
+                              doc="elites keep the trials of every generation they lived through; genomes are "
+                                  "ranked by their mean over all their trials, shrunk towards the population's "
+                                  "mean by one evaluation's worth, and the best so far is the one that leads now")
+    holdout_every: int | None = _setting(10, "int", minimum=1, optional=True,
+                                         doc="re-test the best so far on the fixed held-out scenarios every so "
+                                             "many generations (and at the end); none: only at the end")
+    holdout_trials: int = _setting(100, "int", minimum=1, maximum=100_000, doc="held-out scenarios")
+    islands: int = _setting(1, "int", minimum=1, maximum=1_000,
+                            doc="populations that evolve apart, the best of each moving to the next island "
+                                "every migration_every generations")
+    migration_every: int = _setting(10, "int", minimum=1, doc="generations between migrations")
+    restart_after: int | None = _setting(None, "int", minimum=1,
+                                         doc="stalled generations before the population restarts from the best "
+                                             "so far: half its mutants, half new random genomes")
 
     def to_dict(self) -> dict[str, Any]:
+        """Every setting by its key, as run.json and checkpoints record them."""
         return dataclasses.asdict(self)
 
 

@@ -48,13 +48,22 @@ class RunResult:
 
 
 class Reporter(Protocol):
-    def on_start(self, state: RunState) -> None: ...
+    """What hears of a run as it goes (``evolve(..., reporters=[...])``, ``Engine.reporters``):
+    a progress bar, the run directory's files, a ROS status topic, a page. Each hook is called
+    in the evolving process, in the order the reporters were given."""
 
-    def on_generation(self, stats: dict[str, Any], state: RunState) -> None: ...
+    def on_start(self, state: RunState) -> None:
+        """Before the first generation this process runs (a resumed run: from its checkpoint's state)."""
 
-    def on_checkpoint(self, state: RunState) -> None: ...
+    def on_generation(self, stats: dict[str, Any], state: RunState) -> None:
+        """After each generation: ``stats`` is the line ``stats.jsonl`` gets."""
 
-    def on_finished(self, result: RunResult) -> None: ...
+    def on_checkpoint(self, state: RunState) -> None:
+        """At the start of a new run and after each generation, once ``on_generation`` has run
+        (the run directory writes checkpoint.json)."""
+
+    def on_finished(self, result: RunResult) -> None:
+        """Once, with the run's result."""
 
 
 @dataclass(frozen=True)

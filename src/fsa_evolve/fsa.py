@@ -13,7 +13,9 @@ from typing import Any, Mapping
 from fsa_evolve.errors import PicklableError
 from fsa_evolve.skills import Blackboard, Outcome, SkillSpec
 
+#: The outcome of a machine that used its step budget without reaching one of its own.
 TIMEOUT: Outcome = "timeout"
+#: The outcomes of a machine unless its task names others.
 DEFAULT_OUTCOMES: tuple[Outcome, ...] = ("succeeded", "failed")
 
 
@@ -28,6 +30,9 @@ class FsaError(PicklableError, ValueError):
 
 @dataclass(frozen=True)
 class State:
+    """One state: the skill it runs, its parameters (0 .. 1, mapped to the skill's units when it
+    runs) and, for each outcome of the skill, the state or machine outcome it leads to."""
+
     name: str
     skill: str
     params: tuple[float, ...]
@@ -35,6 +40,7 @@ class State:
 
     @property
     def targets(self) -> dict[Outcome, str]:
+        """Outcome -> the state or machine outcome it leads to."""
         return dict(self.transitions)
 
 
@@ -61,6 +67,7 @@ class SkillFsa:
 
     @property
     def skills_used(self) -> set[str]:
+        """The skills its states run."""
         return {state.skill for state in self.states}
 
 

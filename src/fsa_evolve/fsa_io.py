@@ -27,6 +27,9 @@ _STATE_KEYS = ("skill", "params", "transitions")
 
 
 def dump_fsa(fsa: SkillFsa, *, task: str, provenance: Mapping[str, Any] | None = None) -> str:
+    """``fsa`` as the text of an FSA file (YAML: format, version, task, start, outcomes, states,
+    provenance), parameters normalised to 0 .. 1 as the genome holds them; ``provenance`` adds
+    to the package version it records."""
     states = {
         state.name: {
             "skill": state.skill,
@@ -48,6 +51,7 @@ def dump_fsa(fsa: SkillFsa, *, task: str, provenance: Mapping[str, Any] | None =
 
 
 def save_fsa(path: str | Path, fsa: SkillFsa, *, task: str, provenance: Mapping[str, Any] | None = None) -> None:
+    """Write ``dump_fsa``'s text to ``path`` atomically (a reader never sees half a file)."""
     write_atomic(path, dump_fsa(fsa, task=task, provenance=provenance))
 
 

@@ -31,6 +31,7 @@ class Genome:
 
     @property
     def outcomes(self) -> tuple[str, ...]:
+        """The machine's outcomes (terminal nodes)."""
         return self.graph.graph["outcomes"]
 
     def states(self) -> list[int]:
@@ -41,9 +42,11 @@ class Genome:
         return sum(1 for n in self.graph if n.__class__ is int)
 
     def skill(self, node: int) -> str:
+        """The skill state ``node`` runs."""
         return self.graph.nodes[node]["skill"]
 
     def params(self, node: int) -> tuple[float, ...]:
+        """State ``node``'s parameters, 0 .. 1 (set ``graph.nodes[node]["params"]`` on a copy)."""
         return self.graph.nodes[node]["params"]
 
     def targets(self, node: int) -> dict[str, Node]:
@@ -51,6 +54,7 @@ class Genome:
         return {key: v for v, keys in self.graph._succ[node].items() for key in keys}
 
     def copy(self) -> "Genome":
+        """A genome an operator may change (the graph's structure copied)."""
         # Node attribute values are immutable (str, tuple), so sharing them is safe.
         src = self.graph
         g = nx.MultiDiGraph()
@@ -60,6 +64,7 @@ class Genome:
         return Genome(g, self.start)
 
     def new_node_id(self) -> int:
+        """An id no state has yet."""
         return max(self.states(), default=-1) + 1
 
     def __eq__(self, other: object) -> bool:

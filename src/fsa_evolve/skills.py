@@ -16,6 +16,8 @@ import numpy as np
 from fsa_evolve.errors import SkillError
 
 Outcome = str
+#: What the states of one episode share: a dict a skill reads and changes in place (JSON
+#: values, so that it crosses ROS as text).
 Blackboard = dict[str, Any]
 
 
@@ -48,6 +50,7 @@ class ParamSpec:
             raise ValueError(f"parameter '{self.name}': init {self.init} is not in (0, 1]")
 
     def value(self, p: float) -> float:
+        """The value in the parameter's units of a genome's ``p``."""
         return self.lo + (self.hi - self.lo) * p
 
 
@@ -75,6 +78,7 @@ class SkillSpec:
 
     @property
     def n_params(self) -> int:
+        """How many parameters a state of this skill holds."""
         return len(self.params)
 
     def values(self, params: Iterable[float]) -> tuple[float, ...]:
@@ -83,6 +87,9 @@ class SkillSpec:
 
 
 # run(values, world, blackboard, rng) -> outcome
+#: A skill's code: ``run(values, world, blackboard, rng) -> outcome``, ``values`` the state's
+#: parameters in the skill's units, ``world`` what ``Task.make_world(rng)`` made, ``rng`` the
+#: episode's numpy Generator; it returns one of its spec's outcomes.
 SkillFunction = Callable[[tuple[float, ...], Any, Blackboard, np.random.Generator], Outcome]
 
 
@@ -96,6 +103,7 @@ class Skill:
 
     @property
     def name(self) -> str:
+        """The spec's name."""
         return self.spec.name
 
 
@@ -107,6 +115,7 @@ class SkillLibrary:
 
     @classmethod
     def of(cls, skills: Iterable[Skill]) -> "SkillLibrary":
+        """A library of ``skills``, by their names (a name twice is a ValueError)."""
         table: dict[str, Skill] = {}
         for skill in skills:
             if skill.name in table:
@@ -116,10 +125,12 @@ class SkillLibrary:
 
     @property
     def names(self) -> tuple[str, ...]:
+        """The skills' names, in the order given."""
         return tuple(self.skills)
 
     @property
     def specs(self) -> dict[str, SkillSpec]:
+        """Each skill's spec, by name: what FSA files are checked against."""
         return {name: skill.spec for name, skill in self.skills.items()}
 
     def __getitem__(self, name: str) -> Skill:

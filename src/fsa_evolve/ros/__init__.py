@@ -7,8 +7,6 @@ task's skills as they are), ``current_context`` (a task's skill's goal, when ser
 ``SkillContext``, ``spin``.
 """
 
-from fsa_evolve.ros.serve import Preempted, SkillContext, TimedOut, current_context, serve_skill, serve_task, \
-    spec_to_param, spin
+from fsa_evolve.ros.serve import Preempted, SkillContext, TimedOut, current_context, serve_skill, serve_task, spin
 
-__all__ = ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "spec_to_param", "serve_task",
-           "current_context"]
+__all__ = ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "serve_task", "current_context"]

@@ -73,6 +73,7 @@ class SkillContext:
         self.started = time.monotonic()
 
     def preempted(self) -> bool:
+        """Whether the executive cancelled the goal (or the node shuts down)."""
         return self._server.is_preempt_requested() or rospy.is_shutdown()
 
     def check(self) -> None:
@@ -93,6 +94,7 @@ class SkillContext:
             time.sleep(min(0.01, left))
 
     def feedback(self, phase: str) -> None:
+        """Publish ``phase`` as the goal's feedback (``fsa_evolve/Skill`` feedback)."""
         self._server.publish_feedback(SkillFeedback(phase=phase))
 
 
