@@ -102,15 +102,15 @@ def test_the_staged_rule_passes_the_shipped_reach_fsa_and_stops_early_on_a_targe
     fsa = load_fsa(ROOT / "config" / "fsa" / "reach.yaml", task.all_skills.specs)
     engine = Engine(task, make_config({**task.defaults, "target_success": 0.80}, source="test"), seed=1,
                     executor=SerialExecutor())
-    test = engine.staged_test(fsa, len(fsa), 7)
+    test = engine.judge.staged_test(fsa, len(fsa), 7)
     assert test["passed"] and test["trials"] == 100 and test["p_value"] <= test["level"] == stopping.level(1)
     # its first stage is the plain rule's 100 scenarios of (CONFIRM, 7)
-    plain = engine.confirm(fsa, 100, (Stream.CONFIRM, 7))
+    plain = engine.judge.confirm(fsa, 100, (Stream.CONFIRM, 7))
     assert test["successes"] == plain["successes"]
     # against a floor of 98 % the same FSA given 10 steps (80 of those 100 scenarios) is given up
     # on at the first stage, on the same stream
     strict = Engine(task, make_config({**task.defaults, "target_success": 1.0, "budget": 10}, source="t"),
-                    seed=1, executor=SerialExecutor()).staged_test(fsa, len(fsa), 7, attempt=3)
+                    seed=1, executor=SerialExecutor()).judge.staged_test(fsa, len(fsa), 7, attempt=3)
     assert strict["successes"] == 80
     assert strict["trials"] == stopping.STAGES[0] and not strict["passed"]
     assert strict["level"] == stopping.level(3) and strict["attempt"] == 3
@@ -248,7 +248,7 @@ def test_the_staged_test_without_a_margin_asks_for_the_target_and_gives_up_two_p
     fsa = load_fsa(ROOT / "config" / "fsa" / "reach.yaml", task.library.specs)
     engine = Engine(task, make_config({**task.defaults, "target_success": 0.95, "target_margin": 0.0}, source="t"),
                     seed=1, executor=SerialExecutor())
-    test = engine.staged_test(fsa, len(fsa), 7)
+    test = engine.judge.staged_test(fsa, len(fsa), 7)
     assert test["floor"] == 0.95 and test["p_value"] == stopping.p_value(test["successes"], test["trials"], 0.95)
     assert test["passed"] == (stopping.verdict(test["successes"], test["trials"], 0.95, test["level"], 0.93) == "pass")
 
@@ -263,8 +263,8 @@ def test_a_staged_run_tests_no_fsa_twice_and_keeps_the_surest_failure_as_a_final
     surest = max(tests, key=lambda t: t["success_rate_ci95"][0])
     engine, state = _state_after({"generations": 10, "target_success": 0.99, "target_fitness": 1.0}, 10, seed=4)
     assert state.contender is not None and engine._finish(state).race == run.race
-    from fsa_evolve.engine import _digest
-    assert _digest(state.contender) == surest["genome"]
+    from fsa_evolve.judge import digest
+    assert digest(state.contender) == surest["genome"]
 
 
 def test_resampled_elites_keep_their_trials_and_the_genome_that_leads_on_them_is_the_best_so_far():

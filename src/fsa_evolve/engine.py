@@ -1,5 +1,7 @@
 """The generational GA: select, breed and evaluate, report, stop; reporters see it all, it prints nothing.
 
+The loop is here; whether a candidate holds the target, what the champion does on held-out
+scenarios and which finalist is the champion are asked of a ``fsa_evolve.judge.Judge``.
 One seed decides a run. The main process only selects parents, with one Generator that the
 checkpoint carries. Each child is a job for the executor: bred from its parents with its own
 stream ``(seed, Stream.VARIATION, generation, index)``, then evaluated on the generation's scenarios
@@ -9,8 +11,6 @@ and a run gives the same result, bit for bit, on 1 worker or many, and after any
 
 from __future__ import annotations
 
-import hashlib
-import json
 from dataclasses import dataclass
 from typing import Any, Protocol, Sequence
 
@@ -18,20 +18,15 @@ import numpy as np
 
 from fsa_evolve.checkpoint import Best, RunState, Score
 from fsa_evolve.config import EvolutionConfig
-from fsa_evolve.evaluation import GenerationEvaluator, PerThread, TrialBatch, spans, summarise, wilson_interval
-from fsa_evolve import stopping
-from fsa_evolve.executors import Executor, collect
+from fsa_evolve.evaluation import GenerationEvaluator, PerThread, spans
+from fsa_evolve.executors import Executor
 from fsa_evolve.fsa import SkillFsa
 from fsa_evolve.genome import Genome, from_data, genome_to_fsa, random_genome, to_data
+from fsa_evolve.judge import GenomeData, Judge
 from fsa_evolve.streams import Stream, make_rng, resumed_rng
 from fsa_evolve.errors import UserCodeError, user_code_error
 from fsa_evolve.operators import BUILT_IN, REGISTRIES, registered
 from fsa_evolve.tasks import Task, TaskRef, as_task, task_ref
-
-CONFIRM_TRIALS = 100  # fresh scenarios on which a candidate champion is re-tested
-FINALISTS = 5  # best-so-far and the last generation's leaders, re-tested at the end
-
-GenomeData = dict[str, Any]
 
 
 @dataclass(frozen=True)
@@ -194,6 +189,7 @@ class Engine:
         self.specs = task.library.specs
         self.ref = task_ref(task)  # how jobs name the task: by name, or the task itself
         self.breeder = Breeder(self.ref, seed, config, registered(config) if isinstance(self.ref, Task) else ())
+        self.judge = Judge(self.ref, seed, config, executor)
 
     @property
     def identity(self) -> dict[str, Any]:
@@ -347,22 +343,11 @@ class Engine:
         if config.resample:
             stats["best_so_far_trials"] = int(scores[lead].trials)
         stop, contender = None, state.contender
-        c = self._candidate(state, population, scores, fitness)
+        judge = self.judge
+        c = judge.candidate(state.history, population, scores, fitness,
+                            self.shrunk(scores) if config.resample else fitness)
         if c is not None:
-            # A few noisy trials can flatter a genome: it must hold the target on fresh scenarios.
-            fsa = genome_to_fsa(from_data(population[c]))
-            if config.target_success is None:
-                summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.CONFIRM, g))
-                confirmed = summary["mean_fitness"] + config.size_penalty * sizes[c]
-                passed = confirmed <= config.target_fitness
-            else:
-                tests = [row["stop_test"] for row in state.history if "stop_test" in row]
-                test = self.staged_test(fsa, float(sizes[c]), g, len(tests) + 1)
-                stats["stop_test"] = {**test, "index": c, "genome": _digest(population[c])}
-                confirmed, passed = test["fitness"], test["passed"]
-                if not passed and all(test["success_rate_ci95"][0] > t["success_rate_ci95"][0] for t in tests):
-                    contender = population[c]  # the surest of the FSAs that failed: a finalist
-            stats["confirmed"] = float(confirmed)
+            passed, contender = judge.stop_test(state, population, c, float(sizes[c]), g, stats)
             if passed:
                 stop = "target"
         if stop is None and config.stall_generations is not None and stall >= config.stall_generations:
@@ -371,76 +356,12 @@ class Engine:
             stop = "generations"
         if config.holdout_every is not None and (g % config.holdout_every == 0 or stop is not None):
             staged = stop == "target" and "stop_test" in stats  # then the FSA that passed is the champion
-            stats["holdout"] = self.holdout(population[c] if staged else best.genome, g if staged else best.generation)
+            stats["holdout"] = judge.holdout(population[c] if staged else best.genome, g if staged else best.generation)
         new = RunState(g, population, scores, rng.bit_generator.state, best, stall, state.history + [stats],
                        stop is not None, stop, contender)
         for reporter in self.reporters:
             reporter.on_generation(stats, new)
         return new
-
-    def _candidate(self, state: RunState, population: list[GenomeData], scores: list[Score],
-                   fitness: np.ndarray) -> int | None:
-        """The genome a stop test re-tests this generation, if any: the generation's best when it
-        reaches the target fitness. With the staged rule, no genome is tested twice (the best
-        one not yet tested, at the target fitness, is); with resample, only genomes tried on more
-        than one generation's scenarios are candidates, best ``shrunk`` estimate first."""
-        config = self.config
-        if config.target_fitness is None:
-            return None
-        if config.target_success is None and not config.resample:
-            b = int(np.argmin(fitness))
-            return b if fitness[b] <= config.target_fitness else None
-        tested = {row["stop_test"].get("genome") for row in state.history if "stop_test" in row}
-        rank = self.shrunk(scores) if config.resample else fitness
-        for i in np.argsort(rank, kind="stable"):
-            i = int(i)
-            if fitness[i] <= config.target_fitness and (not config.resample or scores[i].trials > config.trials) \
-                    and (config.target_success is None or _digest(population[i]) not in tested):
-                return i
-        return None
-
-    def confirm(self, fsa: SkillFsa, trials: int, key: tuple[int, ...], first: int = 0) -> dict[str, Any]:
-        return summarise(self._trials(fsa, trials, key, first))
-
-    def _trials(self, fsa: SkillFsa, trials: int, key: tuple[int, ...], first: int = 0) -> list:
-        batch = TrialBatch(self.ref, fsa, self.seed, self.config.budget, key)
-        return collect(self.executor.map(batch, [(first + a, n) for a, n in spans(trials, self.executor.workers)]))
-
-    def staged_test(self, fsa: SkillFsa, size: float, g: int, attempt: int = 1) -> dict[str, Any]:
-        """The run's ``attempt``-th test of the staged stop rule (``fsa_evolve.stopping``) on
-        ``fsa``: fresh scenarios of ``(CONFIRM, g)``, the first stage being the plain rule's.
-        The target fitness chose the candidate; its success rate alone decides (a task's
-        fitness also charges steps, which the success target does not ask about)."""
-        config = self.config
-        assert config.target_success is not None
-        floor = max(config.target_success - config.target_margin, 0.0)
-        give_up = max(config.target_success - stopping.MARGIN, 0.0)
-        level = stopping.level(attempt)
-        trials: list = []
-        for stage in stopping.STAGES:
-            trials += self._trials(fsa, stage - len(trials), (Stream.CONFIRM, g), first=len(trials))
-            summary = summarise(trials)
-            k, n = summary["successes"], summary["trials"]
-            fitness = summary["mean_fitness"] + config.size_penalty * size
-            v = stopping.verdict(k, n, floor, level, give_up)
-            passed = v == "pass"
-            if v != "more":
-                break
-        return {"trials": n, "successes": k, "success_rate": k / n, "success_rate_ci95": list(wilson_interval(k, n)),
-                "fitness": float(fitness), "floor": floor, "p_value": stopping.p_value(k, n, floor), "level": level,
-                "attempt": attempt, "passed": passed}
-
-    def holdout(self, genome: GenomeData, of_generation: int | None = None) -> dict[str, Any]:
-        """A champion (the best so far, found in ``of_generation`` when given) on the run's fixed
-        held-out scenarios ``(HOLDOUT, 0 .. holdout_trials - 1)``: what it really does, beside
-        the noisy score that made it the best. The last answer is re-used while the champion
-        stays; each call returns a dict of its own."""
-        memo = getattr(self, "_holdout_memo", None)
-        if memo is None or memo[0] != genome:
-            summary = self.confirm(genome_to_fsa(from_data(genome)), self.config.holdout_trials, (Stream.HOLDOUT,))
-            memo = self._holdout_memo = (genome, {k: summary[k] for k in (
-                "trials", "successes", "success_rate", "success_rate_ci95", "mean_fitness")})
-        return {**memo[1], **({} if of_generation is None else {"of_generation": of_generation})}
 
     def _finish(self, state: RunState) -> RunResult:
         """Re-test the best-so-far and the last generation's leaders on fresh scenarios.
@@ -453,31 +374,9 @@ class Engine:
         assert state.best is not None
         order = np.argsort(self.shrunk(state.scores) if self.config.resample else self.fitness(state.scores),
                            kind="stable")
-        test = state.history[-1].get("stop_test") if state.history else None
-        if state.stop_reason == "target" and test is not None:  # the staged rule passed this FSA: it is the champion
-            finalists = [state.population[test["index"]]]
-        else:
-            finalists = [state.best.genome]
-            if state.contender is not None and state.contender not in finalists:
-                finalists.append(state.contender)
-            for i in order:
-                if len(finalists) == FINALISTS:
-                    break
-                if state.population[int(i)] not in finalists:
-                    finalists.append(state.population[int(i)])
-        race = None
-        if self.config.target_success is not None and len(finalists) > 1:
-            index, champion, summary, race = self._race(finalists)
-        else:
-            scored = []
-            for data in finalists:
-                genome = from_data(data)
-                fsa = genome_to_fsa(genome)
-                summary = self.confirm(fsa, CONFIRM_TRIALS, (Stream.FINAL,))
-                scored.append((summary["mean_fitness"] + self.config.size_penalty * len(genome), len(scored),
-                               fsa, summary))
-            _, index, champion, summary = min(scored, key=lambda s: (s[0], s[1]))
-        holdout = self.holdout(finalists[index]) if self.config.holdout_every is not None else None
+        finalists = self.judge.finalists(state, [int(i) for i in order])
+        index, champion, summary, race = self.judge.champion(finalists)
+        holdout = self.judge.holdout(finalists[index]) if self.config.holdout_every is not None else None
         return RunResult(
             best=champion,
             best_fitness=state.best.fitness,
@@ -490,51 +389,9 @@ class Engine:
             race=race,
         )
 
-    def _race(self, finalists: list[GenomeData]) -> tuple[int, SkillFsa, dict[str, Any], list[dict[str, Any]]]:
-        """Finalists raced on growing sets of common fresh scenarios ``(FINAL, trial)``
-        (``stopping.RACE_STAGES``): after each set, the one with the best mean fitness (size
-        penalty included) leads and those that succeed significantly less often than it
-        (``stopping.worse``) drop out. The champion leads the survivors of the last set."""
-        penalty = self.config.size_penalty
-        entries = []
-        for data in finalists:
-            genome = from_data(data)
-            entries.append({"fsa": genome_to_fsa(genome), "states": len(genome), "trials": [], "dropped_after": None})
-        alive = list(range(len(entries)))
-
-        def score(i: int) -> tuple[float, int]:
-            e = entries[i]
-            return sum(t.fitness for t in e["trials"]) / len(e["trials"]) + penalty * e["states"], i
-
-        for stage in stopping.RACE_STAGES:
-            for i in alive:
-                done = entries[i]["trials"]
-                done += self._trials(entries[i]["fsa"], stage - len(done), (Stream.FINAL,), first=len(done))
-            leader = min(alive, key=score)
-            lead = [t.success for t in entries[leader]["trials"]]
-            for i in alive:
-                if i != leader and stopping.worse(lead, [t.success for t in entries[i]["trials"]]):
-                    entries[i]["dropped_after"] = stage
-            alive = [i for i in alive if entries[i]["dropped_after"] is None]
-            if len(alive) == 1:
-                break
-        index = min(alive, key=score)
-        record = []
-        for i, e in enumerate(entries):
-            summary = summarise(e["trials"])
-            record.append({"trials": summary["trials"], "successes": summary["successes"],
-                           "mean_fitness": summary["mean_fitness"], "states": e["states"],
-                           "dropped_after": e["dropped_after"], "champion": i == index})
-        return index, entries[index]["fsa"], summarise(entries[index]["trials"]), record
-
 
 def _merge(old: Score, new: Score) -> Score:
     """One genome's score over the trials of both."""
     trials = old.trials + new.trials
     return Score((old.fitness * old.trials + new.fitness * new.trials) / trials, old.successes + new.successes,
                  old.steps + new.steps, new.states, trials)
-
-
-def _digest(genome: GenomeData) -> str:
-    """A short name of a genome's data, for telling whether it was tested before."""
-    return hashlib.sha256(json.dumps(genome, sort_keys=True, separators=(",", ":")).encode()).hexdigest()[:16]
