@@ -60,6 +60,42 @@ def test_a_base_motion_stops_at_the_table_and_the_referee_counts_it() -> None:
     assert seen["object"].position[0] == pytest.approx(0.60 - sim.truth.rx, abs=1e-6)
 
 
+def test_a_base_motion_inside_an_activity_is_no_push_and_in_process_the_robot_rests_before_it_drives() -> None:
+    """The referee compares an activity's start with its rest in one frame: the base driving
+    back 10 cm while the fingers still move does not make the object 10 cm "pushed". And the
+    in-process robot lets the simulation rest before a base motion, as it does through ROS in
+    the time a skill plans, so what the last motion did is judged before the base moves."""
+    from fsa_evolve.drake.robot_skills import DirectRobot
+
+    sim = _sim((box("object", 0.60, -0.20),), robot=(TABLE_X - 0.5, 0.0))
+    sim.advance(2.0)
+    sim.command_gripper(0.0, 50.0)  # an activity begins
+    assert sim.move_base(-0.10, 0.0).outcome == "succeeded" and sim.moving
+    sim.advance(60.0)
+    assert not sim.moving and sim.referee()["pushed"] is False
+    sim.command_gripper(GRIPPER_MAX_GAP)
+    commanded = sim.time
+    assert sim.moving
+    assert DirectRobot(sim).move_base(0.05, 0.0) == "succeeded"
+    assert sim.time > commanded and not sim.moving  # it rested before the base moved
+    assert sim.referee()["pushed"] is False
+
+
+def test_a_push_then_a_base_motion_then_a_push_is_judged_push_by_push_in_process_as_through_ros() -> None:
+    """Trial 103 of the shipped reach FSA on seed 2027: a first push moves its object 4.7 cm (a
+    failure), the base drives, a second push moves it 7 cm. Through ROS the simulation rested
+    between them; in-process it now does too, so the second push counts as a push in both."""
+    from fsa_evolve.cli import _load
+    from fsa_evolve.drake.validate import ValidationTrial
+    from fsa_evolve.tasks import task_ref
+
+    task, plan = _load(str(ROOT / "config" / "fsa" / "reach.yaml"), None)
+    drake = ValidationTrial(task_ref(task), plan, 2027, 30)(103)["drake"]
+    assert drake["trace"] == ["detect_1:succeeded", "nn_move_1:succeeded", "push_1:failed", "detect_1:succeeded",
+                              "nn_move_1:succeeded", "push_1:succeeded"], drake["trace"]
+    assert drake["referee"]["pushed"] is True and drake["success"], drake["referee"]
+
+
 def test_the_table_stays_where_it_is_in_the_world_when_the_base_drives_sideways() -> None:
     # 1.9 m to the robot's right, on the 4 m table; after 1.2 m to the left, 3.1 m to the right
     # of the base and still on the table (a table centred on the base would have dropped it)

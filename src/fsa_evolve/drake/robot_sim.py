@@ -297,6 +297,8 @@ class RobotSim:
         self.truth.shift_robot(result.pose[0], result.pose[1])
         shift = RigidTransform([-done[0], -done[1], 0.0])
         self.poses = {name: X if name == held else shift @ X for name, X in self.poses.items()}
+        if self._activity_start is not None:  # an activity that spans the motion: its start in the new frame too
+            self._activity_start = {name: X if name == held else shift @ X for name, X in self._activity_start.items()}
         self.setpoint, self.trajectories = self.q.copy(), []  # the arm holds where it is
         self._build()
         if result.outcome == "collided":

@@ -474,7 +474,10 @@ class DirectRobot:
 
     def move_base(self, dx: float, dy: float) -> str:
         """Succeeded, or, for a motion the base ended early, collided if it went at least
-        ``collided_min_motion`` toward the goal, else failed."""
+        ``collided_min_motion`` toward the goal, else failed. The simulation first comes to
+        rest, as the simulated robot's does through ROS in the wall time a skill takes to
+        plan before it drives (what the last motion did is judged before the base moves)."""
+        self.settle()
         result = self.sim.move_base(dx, dy)
         if result.outcome == "succeeded":
             return "succeeded"
