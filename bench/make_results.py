@@ -470,6 +470,7 @@ def worlds_why(t: dict[str, Any]) -> str:
 
 
 ROBOT_FIXES = "1c85116"  # the robot's skills: a rise before a joint or base motion, fingers square on a box
+REFEREE_FIX = "6e45709"  # in-process, the simulation rests before a base motion; an activity's start moves with the base
 
 
 def _measured_after(path: str, commit: str) -> bool:
@@ -532,9 +533,22 @@ def worlds_section() -> list[str]:
                    [":--", "---:", ":--", ":--", ":--", ":--"])
     only_ros = {task: sum(t["ros"] and not t["drake"] for t in load(f"worlds-{task}.json")["disagreeing_trials"])
                 for task in ROS_TASKS}
-    lines += ["", "Where ROS succeeded and in-process Drake did not (" + ", ".join(
-        f"`{task}`: {n}" for task, n in only_ros.items()) + "), the robot's account names no failure. The two run the same simulated robot and skills, so these trials "
-        "are a difference between them beyond the transport that is not explained yet."]
+    before = [task for task in ROS_TASKS if not _measured_after(f"bench/results/worlds-{task}.json", REFEREE_FIX)]
+    after = {task: n for task, n in only_ros.items() if task not in before}
+    text = "Where ROS succeeded and in-process Drake did not (" + ", ".join(
+        f"`{task}`: {n}" for task, n in only_ros.items()) + "), the robot's account names no failure."
+    if before:
+        text += (" " + " and ".join(f"`{t}`" for t in before) + (" was" if len(before) == 1 else " were")
+                 + " measured before the in-process referee's fix (commit " + REFEREE_FIX + "): the in-process "
+                 "simulation seldom came to rest between skills, so a push, a base motion and another push could "
+                 "be one activity, whose start the referee compared with its end across two base frames (`reach` "
+                 "trial 103 was such a run; it succeeds in-process since). Now the in-process robot rests before "
+                 "it drives, as the wall time a ROS skill plans lets it, and the start moves with the base.")
+    if any(after.values()):
+        text += (" For " + " and ".join(f"`{t}`" for t, n in after.items() if n) + ", measured after it, the two "
+                 "run the same simulated robot and skills, so these trials are a difference between them beyond "
+                 "the transport that is not explained yet.")
+    lines += ["", text]
     lines.append("")
     for task in ROS_TASKS:
         lines += [source(f"worlds-{task}.json", load(f"worlds-{task}.json")), ""]
