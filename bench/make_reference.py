@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import ast
 import dataclasses
+import functools
 import importlib
 import inspect
 import sys
@@ -30,13 +31,14 @@ KINDS = {"int": "integer", "bool": "true or false", "prob": "probability, 0 to 1
          "number": "number", "choice": "name"}
 
 
+@functools.cache
 def _comments(module: Any) -> dict[str, str]:
     """``#:`` comments on the lines just above a module-level assignment, by the name assigned
-    (in the module and in the modules it takes its names from)."""
+    (each module read and parsed once)."""
     found: dict[str, str] = {}
-    path = Path(inspect.getsourcefile(module) or "")
-    lines = path.read_text().splitlines()
-    for node in ast.parse(path.read_text()).body:
+    source = Path(inspect.getsourcefile(module) or "").read_text()
+    lines = source.splitlines()
+    for node in ast.parse(source).body:
         targets = node.targets if isinstance(node, ast.Assign) else [node.target] if isinstance(node, ast.AnnAssign) \
             else []
         names = [t.id for t in targets if isinstance(t, ast.Name)]

@@ -86,11 +86,13 @@ def test_a_push_then_a_base_motion_then_a_push_is_judged_push_by_push_in_process
     failure), the base drives, a second push moves it 7 cm. Through ROS the simulation rested
     between them; in-process it now does too, so the second push counts as a push in both."""
     from fsa_evolve.cli import _load
+    from fsa_evolve.config import make_config
     from fsa_evolve.drake.validate import ValidationTrial
     from fsa_evolve.tasks import task_ref
 
     task, plan = _load(str(ROOT / "config" / "fsa" / "reach.yaml"), None)
-    drake = ValidationTrial(task_ref(task), plan, 2027, 30)(103)["drake"]
+    budget = make_config(task.defaults, source="reach").budget  # the budget fsa-evolve validate gives
+    drake = ValidationTrial(task_ref(task), plan, 2027, budget)(103)["drake"]
     assert drake["trace"] == ["detect_1:succeeded", "nn_move_1:succeeded", "push_1:failed", "detect_1:succeeded",
                               "nn_move_1:succeeded", "push_1:succeeded"], drake["trace"]
     assert drake["referee"]["pushed"] is True and drake["success"], drake["referee"]

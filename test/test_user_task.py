@@ -148,6 +148,24 @@ def test_registering_over_a_built_in_or_another_function_is_refused() -> None:
         register_selection("nothing", None)
 
 
+def test_a_name_taken_by_one_lambda_is_refused_to_another_and_kept_for_the_same_code() -> None:
+    from fsa_evolve import operators
+    from fsa_evolve.api import register_mutation
+
+    def defined(source: str):  # what a module imported once more gives: a new function object
+        namespace: dict = {"__name__": "a_users_module"}
+        exec(f"made = {source}", namespace)
+        return namespace["made"]
+
+    try:
+        register_mutation("same_or_not", defined("lambda genome, **kw: genome"))
+        register_mutation("same_or_not", defined("lambda genome, **kw: genome"))
+        with pytest.raises(ValueError, match="a mutation named 'same_or_not' is registered already"):
+            register_mutation("same_or_not", defined("lambda genome, **kw: None"))
+    finally:
+        operators.REGISTRIES["mutation"].pop("same_or_not", None)
+
+
 def test_the_api_refuses_to_overwrite_a_run_and_checks_its_settings(tmp_path: Path) -> None:
     from fsa_evolve.api import InputError, evolve, get_task
 

@@ -302,12 +302,16 @@ BUILT_IN = {kind: frozenset(registry) for kind, registry in REGISTRIES.items()}
 
 def _same(a: Callable[..., Any], b: Callable[..., Any]) -> bool:
     """The same function, or the same one defined again (a module imported once more, a
-    function that came by value to a worker)."""
+    function that came by value to a worker): the same module, name and code. Two lambdas of
+    one module share a name but not their code."""
     if a is b:
         return True
     name = getattr(a, "__qualname__", None)
-    return name is not None and (a.__module__, name) == (getattr(b, "__module__", None),
-                                                         getattr(b, "__qualname__", None))
+    if name is None or (a.__module__, name) != (getattr(b, "__module__", None), getattr(b, "__qualname__", None)):
+        return False
+    code_a, code_b = getattr(a, "__code__", None), getattr(b, "__code__", None)
+    return (code_a is not None and code_b is not None and code_a.co_code == code_b.co_code
+            and code_a.co_consts == code_b.co_consts and code_a.co_names == code_b.co_names)
 
 
 def register(kind: str, name: str, fn: Callable[..., Any]) -> None:

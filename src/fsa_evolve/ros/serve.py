@@ -117,7 +117,8 @@ def spec_to_param(spec: SkillSpec, backend: str) -> dict[str, Any]:
 
 
 _SERVED: dict[str, "ServedSkill"] = {}  # this node's skills, for the specs after a master restart
-_SINCE: list[int | None] = []  # the master's pid before the first skill registered (for spin's watch)
+_UNSEEN = -1  # no pid is negative
+_SINCE: int | None = _UNSEEN  # the master's pid before the first skill registered (for spin's watch)
 
 
 class ServedSkill:
@@ -190,8 +191,9 @@ def serve_skill(spec: SkillSpec, fn: ServedFunction, *, timeout: float | None = 
     """Serve ``fn`` as the skill ``spec`` at ``/skills/<spec.name>`` (after ``rospy.init_node``)."""
     if spec.name in _SERVED:
         raise ValueError(f"skill {spec.name!r} is served twice by this node")
-    if not _SINCE:
-        _SINCE.append(master_pid())
+    global _SINCE
+    if _SINCE == _UNSEEN:
+        _SINCE = master_pid()
     served = ServedSkill(spec, fn, timeout=timeout, backend=backend, lock=lock)
     _SERVED[spec.name] = served
     return served
@@ -238,5 +240,5 @@ def spin(on_restart: Callable[[], None] | None = None) -> None:
         if on_restart is not None:
             on_restart()
 
-    MasterWatch(_SINCE[0] if _SINCE else master_pid(), on_restart=restarted)
+    MasterWatch(master_pid() if _SINCE == _UNSEEN else _SINCE, on_restart=restarted)
     rospy.spin()
