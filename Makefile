@@ -8,8 +8,9 @@ VENV_STAMP := $(VENV)/.fsa_evolve-installed
 BUILD_STAMP := $(ROOT)/build/.fsa_evolve-built
 RUN := source $(ROOT)/env.sh &&
 TASK ?= reach
-# Seed 5 is the run whose FSA ships as config/fsa/reach.yaml: make evolve repeats it exactly.
-SEED ?= 5
+# Seed 1 with the task defaults is the run whose FSA ships as config/fsa/reach.yaml (the only
+# run, not chosen among several): make evolve repeats it exactly.
+SEED ?= 1
 EVOLVE_ARGS ?=
 PYTEST_ARGS ?=
 # Test files are shared out whole to this many pytest-xdist workers (0: all in one process).

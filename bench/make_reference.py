@@ -1,5 +1,5 @@
-"""Make docs/api.md and docs/config.md from the code: the public API's docstrings and the
-evolution settings' own metadata.
+"""Make docs/api.md, docs/config.md and config/<task>.yaml from the code: the public API's
+docstrings, the evolution settings' own metadata and each built-in task's settings.
 
     python bench/make_reference.py [--check]
 
@@ -22,6 +22,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
+CONFIG = ROOT / "config"
 MODULES = {
     "fsa_evolve.api": "What a package of one's own imports to declare skills, build a task, and evolve, "
                       "evaluate, draw and run FSAs of it.",
@@ -150,12 +151,57 @@ def config_reference() -> str:
         default = field.default if field.default is not dataclasses.MISSING else ""
         shown = "none" if default is None else str(default).lower() if isinstance(default, bool) else f"{default}"
         out.append(f"| `{name}` | {shown} | {kind} | {meta['doc']} |")
+    out += ["", "## What each built-in task sets differently", "",
+            "Every other key has its default above. `config/<task>.yaml` writes a task's settings out in full "
+            "(made by `python bench/make_reference.py`, as this page is): a start for a `--config` file of one's own.", "",
+            "| task | its own settings |", "|:--|:--|"]
+    for task in BUILT_IN_TASKS:
+        own = ", ".join(f"`{key}: {_yaml_value(value)}`" for key, value in _task_settings(task).items())
+        out.append(f"| `{task}` | {own} |")
     out += ["", "Constraints between keys: `elitism` below `population`; `initial_states` at most `max_states`; "
                 "with `islands` above 1, at least `elitism + 2` genomes per island and no `restart_after` (two "
                 "ways out of a stall: choose one).", "",
             "Names of one's own for `mutation`, `crossover` and `selection` come from "
             "`fsa_evolve.api.register_mutation` and its siblings ([api.md](api.md))."]
     return "\n".join(out) + "\n"
+
+
+BUILT_IN_TASKS = ("grasp", "reach", "stack", "stack_flat", "stack_approach", "stack_approach_flat")
+
+
+def _yaml_value(value: Any) -> str:
+    import yaml
+
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
+
+
+def _task_settings(name: str) -> dict[str, Any]:
+    """The settings task ``name`` evolves with that differ from the shared defaults."""
+    from fsa_evolve.config import EvolutionConfig, make_config
+    from fsa_evolve.tasks import get_task
+
+    task = get_task(name)
+    shared = EvolutionConfig().to_dict()
+    return {key: value for key, value in make_config(task.defaults, source=name).to_dict().items()
+            if value != shared[key]}
+
+
+def task_config_file(name: str) -> str:
+    """``config/<name>.yaml``: every setting task ``name`` evolves with by default."""
+    from fsa_evolve.config import EvolutionConfig, make_config
+    from fsa_evolve.tasks import get_task
+
+    config = make_config(get_task(name).defaults, source=name).to_dict()
+    shared = EvolutionConfig().to_dict()
+    lines = [f"# The settings task '{name}' evolves with by default, written out by python bench/make_reference.py",
+             "# (the shared defaults of fsa_evolve.config and the task's own, marked). Copy it, change what you",
+             f"# want and pass it: fsa-evolve evolve --task {name} --config FILE. docs/config.md says what each does."]
+    for key, value in config.items():
+        text = f"{key}: {_yaml_value(value)}"
+        if value != shared[key]:
+            text = f"{text:<28}# the task's own; shared default {_yaml_value(shared[key])}"
+        lines.append(text)
+    return "\n".join(lines) + "\n"
 
 
 def main() -> int:
@@ -166,15 +212,16 @@ def main() -> int:
     if missing:
         print(f"make_reference: error: no documentation for {', '.join(missing)}", file=sys.stderr)
         return 2
-    made = {"api.md": api, "config.md": config_reference()}
-    stale = [name for name, text in made.items() if not (DOCS / name).is_file() or (DOCS / name).read_text() != text]
+    made = {DOCS / "api.md": api, DOCS / "config.md": config_reference(),
+            **{CONFIG / f"{task}.yaml": task_config_file(task) for task in BUILT_IN_TASKS}}
+    stale = [path for path, text in made.items() if not path.is_file() or path.read_text() != text]
     if args.check:
-        for name in stale:
-            print(f"docs/{name} is stale: run python bench/make_reference.py")
+        for path in stale:
+            print(f"{path.relative_to(ROOT)} is stale: run python bench/make_reference.py")
         return 1 if stale else 0
-    for name, text in made.items():
-        (DOCS / name).write_text(text)
-        print(f"wrote docs/{name}")
+    for path, text in made.items():
+        path.write_text(text)
+        print(f"wrote {path.relative_to(ROOT)}")
     return 0
 
 

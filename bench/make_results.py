@@ -15,6 +15,7 @@ import argparse
 import json
 import statistics
 import sys
+import subprocess
 from pathlib import Path
 from typing import Any
 
@@ -109,7 +110,9 @@ def seeds_section(task: str) -> list[str]:
     return lines + ["", source(name, data), ""]
 
 
-RELIABILITY = {"today": "the task's own settings", "staged": "the staged stop rule and the finalists' race",
+RELIABILITY = {"defaults": "the task's defaults (a stop test sure of the target, no stop on stall)",
+               "today": "the task's settings when measured (no stop test of a success rate; a stop on stall)",
+               "staged": "the staged stop rule and the finalists' race",
                "restarts": "the staged rule and restarts after 30 stalled generations",
                "islands": "the staged rule and 4 islands, migration every 10 generations",
                "uncapped": "the staged rule and no stop on stall",
@@ -193,7 +196,7 @@ def reliability_section() -> list[str]:
                       f"reached it on the fresh scenarios, {near} more {'was' if near == 1 else 'were'} within 2 points "
                       f"of it and "
                       f"{len(held) - at - near} below (the worst {pct(min(held))})"
-                      + (f"; today's rule stopped {len(today)} runs, {sum(h < target for h in today)} of them "
+                      + (f"; `today` (no stop test) stopped {len(today)} runs, {sum(h < target for h in today)} of them "
                          f"short of the target (the worst {pct(min(today))})" if today else "")
                       + (". The staged variants' other misses are runs that never passed: "
                          + ", ".join(f"{sum(r['stop_reason'] == why for r in misses)} {what}"
@@ -475,7 +478,6 @@ REFEREE_FIX = "6e45709"  # in-process, the simulation rests before a base motion
 
 def _measured_after(path: str, commit: str) -> bool:
     """Whether the last commit that changed ``path`` descends from ``commit`` (in this clone)."""
-    import subprocess
 
     last = subprocess.run(["git", "log", "-1", "--format=%H", "--", path], cwd=ROOT, capture_output=True,
                           text=True).stdout.strip()
@@ -504,6 +506,36 @@ def calibration_age() -> str:
               "symbolic column is the world it measured, the one the shipped FSA was evolved in.")
 
 
+def measured_fsa(data: dict[str, Any]) -> str:
+    """How a three-worlds file's FSA is named: its path, and the commit it was shipped at when the
+    file in config/fsa/ has changed since the measurement."""
+    commit = data["commit"].split("+")[0]
+    then = subprocess.run(["git", "show", f"{commit}:{data['fsa']}"], cwd=ROOT, capture_output=True, text=True)
+    if then.returncode == 0 and then.stdout == (ROOT / data["fsa"]).read_text():
+        return f"`{data['fsa']}`"
+    return f"`{data['fsa']}` as shipped at {commit[:7]} (replaced since)"
+
+
+def shipped_section() -> list[str]:
+    """How each FSA in config/fsa/ was made and chosen, from its own provenance."""
+    import yaml
+
+    lines = ["## The shipped FSAs", "",
+             "Each FSA in `config/fsa/` is the best FSA of one `fsa-evolve evolve --task T --seed S` run with the "
+             "task's defaults; its provenance (at the end of the file) records the run, and a test evolves the "
+             "`reach` one again and compares them state for state, and replays the run's end-of-run re-test of "
+             "the others.", ""]
+    body = []
+    for path in sorted((ROOT / "config" / "fsa").glob("*.yaml")):
+        p = yaml.safe_load(path.read_text())["provenance"]
+        body.append([f"`config/fsa/{path.name}`", f"`{p['task']}`", str(p["seed"]), str(p["generation"] + 1),
+                     p["stop_reason"], rate(round(p["confirmed_success_rate"] * p["confirmed_trials"]),
+                                           p["confirmed_trials"]), p.get("chosen", "")])
+    lines += table(["file", "task", "seed", "generations", "stopped", "confirmed on fresh scenarios", "how it was chosen"],
+                   body, [":--", ":--", "---:", "---:", ":--", ":--", ":--"])
+    return lines + [""]
+
+
 def worlds_section() -> list[str]:
     lines = ["## The shipped FSAs in three worlds", "",
              "`python bench/three_worlds.py --fsa FSA`: the same scenarios (drawn with a seed no run tuned on) "
@@ -520,7 +552,7 @@ def worlds_section() -> list[str]:
         cells = [rate(w[k]["successes"], w[k]["trials"]) for k in ("symbolic", "drake", "ros")]
         pairs = [f"{row['points']:+.1f} points, " + (f"p = {row['p']:.2f}" if row["p"] >= 0.001 else "p < 0.001")
                  for row in data["pairs"].values()]
-        body.append([f"`{data['fsa']}`", str(data["trials"]), *cells, *pairs])
+        body.append([measured_fsa(data), str(data["trials"]), *cells, *pairs])
         split += [[f"`{task}`", str(t["trial"]), *("yes" if t[k] else "no" for k in ("symbolic", "drake", "ros")),
                    worlds_why(t)] for t in data["disagreeing_trials"]]
     pair_names = [p.replace("-", " − ").replace("drake", "Drake").replace("ros", "ROS")
@@ -622,7 +654,7 @@ def results_md() -> str:
              "the wall times are those of a busy machine.", ""]
     for task in TASKS:
         lines += seeds_section(task)
-    lines += (reliability_section() + budgets_section() + reuse_section() + calibration_section() + worlds_section() + odds_section() + ros_section()
+    lines += (reliability_section() + budgets_section() + reuse_section() + calibration_section() + shipped_section() + worlds_section() + odds_section() + ros_section()
               + swarm_section() + upload_section())
     return "\n".join(lines).rstrip() + "\n"
 
@@ -799,7 +831,8 @@ def readme_ros_line() -> str:
     for task in ROS_TASKS:
         data = load(f"worlds-{task}.json")
         w = data["worlds"]
-        parts.append(f"`{task}` on {data['trials']} scenarios (seed {data['seed']}) {pct(w['ros']['rate'])} through "
+        shipped = measured_fsa(data).split("` ", 1)[1:]
+        parts.append(f"`{task}`{' ' + shipped[0] if shipped else ''} on {data['trials']} scenarios (seed {data['seed']}) {pct(w['ros']['rate'])} through "
                      f"ROS, {pct(w['drake']['rate'])} in-process, {pct(w['symbolic']['rate'])} symbolic")
     return "; ".join(parts) + "."
 

@@ -1,11 +1,11 @@
 """How often evolution works: one task, seeds no one tuned to (11 to 30 by default), under
-today's GA and under variants of it, each FSA re-tested on fresh scenarios.
+the task's defaults and under variants of them, each FSA re-tested on fresh scenarios.
 
-    python bench/reliability.py reach [--seeds 20] [--first 11] [--variants today staged restarts islands uncapped]
-                                      [--target 0.95] [--parallel 2] [--trials 395]
+    python bench/reliability.py reach [--seeds 20] [--first 11] [--variants defaults staged restarts islands]
+                                      [--target T] [--parallel 2] [--trials 395]
 
-Variant ``today`` is the task's own settings; the others add (``--target`` is the success rate
-the run must reach):
+Variant ``defaults`` is the task's own settings; the others set (``--target`` is the success
+rate the run must reach):
 
 - ``staged``: the staged stop rule (``target_success``), nothing else;
 - ``restarts``: the staged rule, and a population stalled 30 generations restarts from its best;
@@ -29,7 +29,8 @@ Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a s
 report`` per variant re-tests every best FSA on ``--trials`` fresh scenarios and draws the
 seeds. Writes bench/results/reliability-T.json: per variant and seed the generations,
 evaluations, stop reason, wall time, the stop test, and successes on the fresh scenarios
-with their Wilson interval; per variant the share of seeds at the target.
+with their Wilson interval; per variant the settings the runs ran with (``config``, from their
+run.json) and the share of seeds at the target.
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ from fsa_evolve.atomic import write_atomic
 from fsa_evolve.evaluation import wilson_interval
 
 VARIANTS = {
-    "today": {},
+    "defaults": {},
     "staged": {"target_success": None},
     "restarts": {"target_success": None, "restart_after": 30},
     "islands": {"target_success": None, "islands": 4, "migration_every": 10},
@@ -76,14 +77,21 @@ def main() -> int:
     parser.add_argument("task")
     parser.add_argument("--seeds", type=int, default=20)
     parser.add_argument("--first", type=int, default=11, help="the first seed; default 11 (1 to 10 were tuned on)")
-    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
-    parser.add_argument("--target", type=float, default=0.95, help="success rate a run must reach; default 0.95")
+    parser.add_argument("--variants", nargs="+", default=["defaults"], choices=list(VARIANTS),
+                        help="default: defaults")
+    parser.add_argument("--target", type=float,
+                        help="success rate a run must reach; default the task's target_success, else 0.95")
     parser.add_argument("--parallel", type=int, default=2)
     parser.add_argument("--workers", type=int, default=2, help="processes of the report's re-tests")
     parser.add_argument("--trials", type=int, default=395, help="fresh scenarios per best FSA; default 395")
     parser.add_argument("--out", default=str(RESULTS / "reliability"))
     parser.add_argument("--name", help="the result file is bench/results/reliability-NAME.json; default the task")
     args = parser.parse_args()
+    if args.target is None:
+        from fsa_evolve.config import make_config
+        from fsa_evolve.tasks import get_task
+
+        args.target = make_config(get_task(args.task).defaults, source=args.task).target_success or 0.95
     seeds = list(range(args.first, args.first + args.seeds))
     result: dict = {"task": args.task, "seeds": seeds, "target": args.target, "trials": args.trials,
                     "parallel": args.parallel, "variants": {}}
@@ -110,7 +118,8 @@ def main() -> int:
                          "successes": k, "trials": n, "success_rate": k / n,
                          "success_rate_ci95": list(wilson_interval(k, n))})
         reached = sum(r["success_rate"] >= args.target for r in rows)
-        result["variants"][variant] = {"settings": settings(variant, args.target), "rows": rows,
+        ran = json.loads((runs[0] / "run.json").read_text())["config"]
+        result["variants"][variant] = {"settings": settings(variant, args.target), "config": ran, "rows": rows,
                                        "reached": reached, "share_reached": reached / len(rows)}
         print(f"{variant}: {reached}/{len(rows)} seeds at {args.target:.0%} or more on {args.trials} fresh scenarios; "
               f"median {sorted(r['success_rate'] for r in rows)[len(rows) // 2]:.1%}, "

@@ -1,15 +1,16 @@
-# Evolution settings for the 'stack' task (fsa-evolve evolve --task stack --config config/stack.yaml).
-# These are the task's built-in defaults written out; flags such as --population override them.
+# The settings task 'stack' evolves with by default, written out by python bench/make_reference.py
+# (the shared defaults of fsa_evolve.config and the task's own, marked). Copy it, change what you
+# want and pass it: fsa-evolve evolve --task stack --config FILE. docs/config.md says what each does.
 population: 100
 generations: 300
 elitism: 2
-selection: tournament      # or roulette
+selection: tournament
 tournament_size: 3
-trials: 20                 # scenarios per evaluation; fresh ones every generation
-budget: 40                 # steps per episode before 'timeout'
+trials: 20                  # the task's own; shared default 10
+budget: 40                  # the task's own; shared default 30
 initial_states: 12
 max_states: 40
-mutation: pipeline         # operators by name (fsa_evolve.operators.MUTATIONS, CROSSOVERS)
+mutation: pipeline
 crossover: subgraph
 p_crossover: 0.2
 p_add_node: 0.2
@@ -18,14 +19,14 @@ p_mutate_node: 0.1
 p_big_change: 0.25
 p_new_start: 0.05
 sigma: 0.05
-size_penalty: 0.002        # fitness added per state
-target_fitness: 0.03       # must also hold on 100 fresh scenarios before the run stops
-stall_generations: 150
-target_success: null       # a success rate turns on the staged stop rule (up to 3,000 fresh scenarios)
-target_margin: 0.02        # the stop test passes an FSA above target_success - target_margin (0: the target)
-holdout_every: 10          # re-test the best so far on fixed held-out scenarios this often (null: never)
+size_penalty: 0.002
+target_fitness: 0.03        # the task's own; shared default null
+stall_generations: null
+target_success: 0.95        # the task's own; shared default null
+target_margin: 0.0
+resample: false
+holdout_every: 10
 holdout_trials: 100
-islands: 1                 # populations evolving apart, passing their best on every migration_every generations
+islands: 1
 migration_every: 10
-restart_after: null        # stalled generations before the population restarts from the best so far
-resample: false            # elites keep their trials; the best so far is the genome that leads on them
+restart_after: null

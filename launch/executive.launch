@@ -2,7 +2,7 @@
      FSA's outcome: run_fsa.py against robot.launch exits 0 only on succeeded). The executive is
      required, so its end ends the launch: roslaunch's "REQUIRED process [executive-N] has died!"
      after the outcome line is that end, not a crash.
-     roslaunch fsa_evolve executive.launch fsa:=runs/reach-s5-001/best.yaml [task:=reach] [backend:=symbolic]
+     roslaunch fsa_evolve executive.launch fsa:=runs/reach-s1-001/best.yaml [task:=reach] [backend:=symbolic]
      viewer:=true [viewer_port:=8765] also serves the live view (it ends with the run).
      A relative fsa (and a task module of one's own) is found from the directory roslaunch runs in. -->
 <launch>

@@ -30,10 +30,14 @@ def test_the_api_and_configuration_references_are_what_the_code_documents():
 def test_every_setting_is_in_the_configuration_reference_with_its_default():
     from fsa_evolve.config import FIELDS
 
+    settings, tasks = (ROOT / "docs" / "config.md").read_text().split("## What each built-in task sets differently")
     rows = {line.split("|")[1].strip(" `"): line.split("|")[2].strip()
-            for line in (ROOT / "docs" / "config.md").read_text().splitlines() if line.startswith("| `")}
+            for line in settings.splitlines() if line.startswith("| `")}
     assert set(rows) == set(FIELDS)
     assert rows["population"] == "100" and rows["target_success"] == "none" and rows["resample"] == "false"
+    own = {line.split("|")[1].strip(" `"): line.split("|")[2].strip() for line in tasks.splitlines()
+           if line.startswith("| `")}
+    assert own["reach"] == "`trials: 20`, `target_fitness: 0.04`, `target_success: 0.95`", own
 
 
 def test_every_cited_result_file_exists_and_records_its_provenance():

@@ -174,7 +174,8 @@ def test_an_evolution_that_finds_nothing_says_so_and_exits_1(tmp_path) -> None:
                "--out", str(tmp_path / "run"))
     assert done.returncode == 1, (done.returncode, done.stderr)
     assert "confirmed on" not in done.stdout
-    assert "not confirmed: the best FSA" in done.stderr and "succeeded on none of 100 fresh scenarios" in done.stderr
+    # stack's target_success races the finalists to the race's last stage, 1,000 scenarios
+    assert "not confirmed: the best FSA" in done.stderr and "succeeded on none of 1000 fresh scenarios" in done.stderr
     assert json.loads((tmp_path / "run" / "summary.json").read_text())["confirmation"]["successes"] == 0
 
 
@@ -386,6 +387,8 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
 @pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat", "stack_approach",
                                   "stack_approach_flat"])
 def test_the_shipped_config_file_is_the_task_defaults_written_out(name: str) -> None:
+    """config/<task>.yaml is made from the task (bench/make_reference.py; test_docs checks it is
+    current): loaded over nothing but the shared defaults it gives the task's settings."""
     from fsa_evolve.config import EvolutionConfig, load_config_file
 
     task = get_task(name)

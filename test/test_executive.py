@@ -382,10 +382,26 @@ def test_an_fsa_running_stack_yaml_which_runs_reach_yaml_takes_the_offline_runti
 
 
 def test_the_shipped_stack_approach_fsa_stacks_on_the_executive(tmp_path: Path) -> None:
-    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", "_seed:=9"), \
+    """On the first skill-server seed whose world the offline runtime stacks, the executive
+    stacks too, step for step."""
+    from fsa_evolve.streams import make_rng
+    from fsa_evolve.ros.skills import SERVE_STREAM
+    from fsa_evolve.runtime import compile_fsa, read_plan
+    from fsa_evolve.tasks import get_task
+
+    task = get_task("stack_approach")
+    machine = compile_fsa(read_plan(STACK_APPROACH, task.all_skills.specs), task.all_skills)
+    for seed in range(1, 21):
+        offline = machine.run(task.make_world(make_rng(seed, SERVE_STREAM, 0)), rng=make_rng(seed, SERVE_STREAM, 1),
+                              budget=50)
+        if offline.outcome == "succeeded":
+            break
+    assert offline.outcome == "succeeded"
+    with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack_approach", f"_seed:={seed}"), \
             node(env, "executive.py"):
         seen = check(env, "run", str(STACK_APPROACH))
     assert seen["finished"] and seen["outcome"] == "succeeded", seen
+    assert seen["trace"] == [f"{state}:{outcome}" for state, outcome in offline.trace], seen
     states = yaml.safe_load(STACK_APPROACH.read_text())["states"]
     skill = [states[step.split(":")[0]]["skill"] for step in seen["trace"]]
     assert skill[-1] == "place" and seen["trace"][-1].endswith(":succeeded") and "grasp" in skill, seen
@@ -484,7 +500,8 @@ def test_robot_launch_after_executive_launch_serves_runs_and_run_fsa_reports_the
         alone = _run_fsa(env, str(REACH), "--wait", "1")
     assert first.returncode == 0, (first.stdout, first.stderr)
     assert re.search(r"^run_fsa: reach\.yaml: succeeded after \d+ step\(s\)$", first.stdout, re.M), first.stdout
-    assert "  step 1: detect_1 [detect]" in first.stdout and "  trace: detect_1:" in first.stdout
+    start = yaml.safe_load(REACH.read_text())["start"]
+    assert f"  step 1: {start} [" in first.stdout and f"  trace: {start}:" in first.stdout
     assert failed.returncode == 1 and "run_fsa: fails.yaml: failed after 1 step(s)" in failed.stdout, failed
     assert text.returncode == 0 and "succeeded after" in text.stdout, text
     assert seen["outcome"] == "succeeded" and seen["structure_states"] == 3, seen

@@ -107,11 +107,12 @@ def test_the_staged_rule_passes_the_shipped_reach_fsa_and_stops_early_on_a_targe
     # its first stage is the plain rule's 100 scenarios of (CONFIRM, 7)
     plain = engine.judge.confirm(fsa, 100, (Stream.CONFIRM, 7))
     assert test["successes"] == plain["successes"]
-    # against a floor of 98 % the same FSA given 10 steps (80 of those 100 scenarios) is given up
+    # against a floor of 98 % the same FSA given 10 steps (43 of those 100 scenarios) is given up
     # on at the first stage, on the same stream
-    strict = Engine(task, make_config({**task.defaults, "target_success": 1.0, "budget": 10}, source="t"),
+    strict = Engine(task, make_config({**task.defaults, "target_success": 1.0, "target_margin": 0.02, "budget": 10},
+                                      source="t"),
                     seed=1, executor=SerialExecutor()).judge.staged_test(fsa, len(fsa), 7, attempt=3)
-    assert strict["successes"] == 80
+    assert strict["successes"] == 43
     assert strict["trials"] == stopping.STAGES[0] and not strict["passed"]
     assert strict["level"] == stopping.level(3) and strict["attempt"] == 3
     assert strict["passed"] == (stopping.verdict(strict["successes"], strict["trials"], 0.98, strict["level"]) == "pass")
@@ -195,7 +196,7 @@ def test_a_staged_run_says_how_sure_it_is_and_draws_its_held_out_curve(tmp_path)
     assert done.returncode == 0, done.stderr
     summary = json.loads((out / "summary.json").read_text())
     test = summary["stop_test"]
-    assert summary["stop_reason"] == "target" and test["passed"] and test["floor"] == pytest.approx(0.48)
+    assert summary["stop_reason"] == "target" and test["passed"] and test["floor"] == pytest.approx(0.5)  # no margin
     assert f"stop test: {test['successes']}/{test['trials']} fresh scenarios" in done.stdout
     assert summary["holdout"]["trials"] == 100
     rows = [json.loads(line) for line in (out / "stats.jsonl").read_text().splitlines()]
@@ -325,27 +326,24 @@ def test_resample_must_be_true_or_false():
         make_config({**SMALL, "resample": 1}, source="test")
 
 
-def test_the_shipped_reliable_settings_are_the_ones_measured_on_untuned_seeds():
-    from fsa_evolve.config import load_config_file
-
-    for path in sorted((ROOT / "config" / "reliable").glob("*.yaml")):
-        task = get_task(path.stem)
-        base = make_config(task.defaults, source="defaults")
-        config = load_config_file(path, base=base)
-        changed = {k: v for k, v in config.to_dict().items() if base.to_dict()[k] != v}
-        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{path.stem}-strict.json").read_text())
-        variant = RELIABLE[path.stem]
-        assert changed == {k: v for k, v in measured["variants"][variant]["settings"].items()
-                           if base.to_dict()[k] != v}, path
-        reached = measured["variants"][variant]["reached"]
-        assert reached >= 18  # the share asked of a task's reliable settings: 18 of 20 seeds
-        readme = " ".join((ROOT / "README.md").read_text().split())
-        said = {"reach": f"`--config config/reliable/reach.yaml` are settings with which {reached} of 20 untuned seeds",
-                "stack_approach": f"(`stack_approach.yaml`: {reached} of 20, 98 %)"}
-        assert said[path.stem] in readme
+def test_the_task_defaults_are_the_settings_measured_on_untuned_seeds():
+    """The README's share of untuned seeds that reach the target is the one measured under
+    settings every one of which is the task's default today."""
+    readme = " ".join((ROOT / "README.md").read_text().split())
+    for task, (variant, said) in MEASURED_DEFAULTS.items():
+        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{task}-strict.json").read_text())
+        settings = measured["variants"][variant]["settings"]
+        defaults = make_config(get_task(task).defaults, source=task).to_dict()
+        assert {k: v for k, v in settings.items() if k != "target_success"} == \
+            {k: defaults[k] for k in settings if k != "target_success"}, task
+        assert settings.get("target_success", measured["target"]) == defaults["target_success"] == measured["target"]
+        assert said.format(reached=measured["variants"][variant]["reached"]) in readme, task
 
 
-RELIABLE = {"reach": "trials20_uncapped", "stack_approach": "strict_uncapped"}
+MEASURED_DEFAULTS = {
+    "reach": ("trials20_uncapped", "with them {reached} of 20 untuned seeds evolved `reach` FSAs that succeed 95 %"),
+    "stack_approach": ("strict_uncapped", "(`stack_approach`: {reached} of 20, 98 %)"),
+}
 
 
 def test_with_islands_a_resampled_leader_is_carried_over_on_its_own_island():

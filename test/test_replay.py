@@ -13,7 +13,7 @@ from conftest import cli
 from fsa_evolve.drake.replay import FPS, clips_in
 
 ROOT = Path(__file__).resolve().parents[1]
-REACH = ROOT / "config" / "fsa" / "reach.yaml"
+REACH = ROOT / "test" / "data" / "reach_three_states.yaml"  # an evolved reach FSA: detect, nn_move, push
 
 
 def test_record_writes_a_replay_that_a_browser_opens_from_a_file_with_the_animation(tmp_path: Path) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -63,9 +64,10 @@ def test_a_better_push_replaces_the_old_one_without_touching_the_fsa_file() -> N
     reach = get_task("reach")
     fsa = load_fsa(REACH_FSA, reach.library.specs)
 
-    def careful_push(values, world, bb, rng):  # never slips: the config's push odds do not apply
+    def careful_push(values, world, bb, rng):  # never slips: wherever the world gives a push a chance, it works
         estimate = bb.get("objects", {}).get("object")
-        if estimate is None or not world.push_path_reachable(estimate, values[0]):
+        if estimate is None or world.checks("object", estimate, partial(world.push_path_reachable,
+                                                                        distance=values[0])) == "unmet":
             return "failed"
         x, y = world.pos["object"]
         world.pos["object"] = (x + values[0], y)
@@ -124,8 +126,8 @@ def test_nn_weights_start_small() -> None:
     assert params.std() > 0.01
 
 
-# stack_approach's recorded run (seed 1, 300 generations) takes 19 minutes on 2 cores, beyond
-# what the suite can spend on one test: its file is checked the same way by hand.
+# The stack tasks' recorded runs (seed 1, 300 generations) take 5 to 8 minutes on 2 cores, beyond
+# what the suite can spend on one test: their files are checked by replaying their end-of-run re-test.
 @pytest.mark.parametrize("name", ["reach"])
 def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: str) -> None:
     """Provenance you can check: the seed in the shipped file's provenance evolves that very FSA."""
@@ -140,24 +142,32 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
     again = yaml.safe_load((out / "best.yaml").read_text())
     assert again["states"] == shipped["states"] and again["start"] == shipped["start"]
     if name == "reach":  # the lines the README shows of make evolve
-        assert "evolved an FSA for task 'reach': 100 generations (stopped: target), 10000 evaluations," in done.stdout
-        assert "confirmed on 100 fresh scenarios: 98% success (95 % CI 93% to 99%), 3 states" in done.stdout
+        readme = (ROOT / "README.md").read_text()
+        for line in ("evolved an FSA for task 'reach': 108 generations (stopped: target), 10800 evaluations,",
+                     "confirmed on 100 fresh scenarios: 99% success (95 % CI 95% to 100%), 3 states",
+                     "stop test: 2912/3000 fresh scenarios; an FSA at 95% success or worse does this well with a "
+                     "chance of 1.4e-08 (passing needed 3.38e-05)"):
+            assert line in done.stdout and line in readme
 
 
-def test_the_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_says() -> None:
-    """Evolved in the uncalibrated world: its provenance holds what it does in the calibrated one."""
+@pytest.mark.parametrize("name", ["stack", "stack_approach"])
+def test_a_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_says(name: str) -> None:
+    """Its run's end-of-run re-test (the finalists' scenarios of its seed, the task's budget)
+    gives the success rate its provenance records, with the shipped reach FSA it calls."""
     import yaml
+    from fsa_evolve.config import make_config
+    from fsa_evolve.evaluation import TrialBatch
+    from fsa_evolve.streams import Stream
 
-    path = ROOT / "config" / "fsa" / "stack.yaml"
-    stack = get_task("stack")
-    fsa = load_fsa(path, stack.library.specs)
+    path = ROOT / "config" / "fsa" / f"{name}.yaml"
+    task = get_task(name)
+    fsa = load_fsa(path, task.library.specs)
     assert "fsa:reach.yaml" in fsa.skills_used
-    compiled = compile_fsa(fsa, stack.library)
-    wins = 0
-    for k in range(100):
-        world = stack.make_world(make_rng(11, k))
-        wins += stack.score(world, compiled.run(world, rng=make_rng(11, k, 1), budget=40))[1]
-    assert wins == round(100 * yaml.safe_load(path.read_text())["provenance"]["calibrated_success_100"])
+    provenance = yaml.safe_load(path.read_text())["provenance"]
+    assert provenance["task"] == name and provenance["stop_reason"] == "generations"
+    budget = make_config(task.defaults, source=name).budget
+    trials = TrialBatch(name, fsa, provenance["seed"], budget, (Stream.FINAL,))((0, provenance["confirmed_trials"]))
+    assert sum(t.success for t in trials) == round(provenance["confirmed_success_rate"] * len(trials))
 
 
 def test_a_perfect_or_null_score_has_its_interval_end_at_the_rate_and_plots(tmp_path: Path) -> None:

@@ -164,7 +164,9 @@ def test_validate_runs_an_fsa_state_in_drake_as_the_file_runs_alone(tmp_path: Pa
         assert done.returncode == 0, done.stderr
         reports.append(json.loads(done.stdout))
     nested, alone = reports
-    assert get_task("reach").defaults["budget"] == SUB_BUDGET
+    from fsa_evolve.config import make_config
+
+    assert make_config(get_task("reach").defaults, source="reach").budget == SUB_BUDGET
     assert nested["mean_steps"] == 1.0 and alone["mean_steps"] > 1.0
     assert [t["drake"] for t in nested["per_trial"]] == [t["drake"] for t in alone["per_trial"]]
     assert [t["symbolic"] for t in nested["per_trial"]] == [t["symbolic"] for t in alone["per_trial"]]

@@ -82,15 +82,16 @@ def test_a_base_motion_inside_an_activity_is_no_push_and_in_process_the_robot_re
 
 
 def test_a_push_then_a_base_motion_then_a_push_is_judged_push_by_push_in_process_as_through_ros() -> None:
-    """Trial 103 of the shipped reach FSA on seed 2027: a first push moves its object 4.7 cm (a
-    failure), the base drives, a second push moves it 7 cm. Through ROS the simulation rested
-    between them; in-process it now does too, so the second push counts as a push in both."""
+    """Trial 103 of seed 2027 with an evolved reach FSA (test/data/reach_three_states.yaml): a
+    first push moves its object 4.7 cm (a failure), the base drives, a second push moves it
+    7 cm. The simulation rests between them in-process as through ROS, so the second push
+    counts as a push in both."""
     from fsa_evolve.cli import _load
     from fsa_evolve.config import make_config
     from fsa_evolve.drake.validate import ValidationTrial
     from fsa_evolve.tasks import task_ref
 
-    task, plan = _load(str(ROOT / "config" / "fsa" / "reach.yaml"), None)
+    task, plan = _load(str(ROOT / "test" / "data" / "reach_three_states.yaml"), None)
     budget = make_config(task.defaults, source="reach").budget  # the budget fsa-evolve validate gives
     drake = ValidationTrial(task_ref(task), plan, 2027, budget)(103)["drake"]
     assert drake["trace"] == ["detect_1:succeeded", "nn_move_1:succeeded", "push_1:failed", "detect_1:succeeded",

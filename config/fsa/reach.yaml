@@ -1,28 +1,28 @@
 format: fsa_evolve/skill_fsa
 version: 1
 task: reach
-start: detect_1
+start: nn_move_1
 outcomes: [succeeded, failed]
 states:
+  nn_move_1:
+    skill: nn_move
+    params: [0.479674319772823, 0.3186792367938173, 0.6231767559355657, 0.5284354348378755, 0.5754035186945927,
+      0.45854920856988685, 0.6010946311623816, 0.7295144109939257, 0.3311367075051804, 0.46877397957121636,
+      0.4813505825098172, 0.5225788361372434, 0.6391817845212122, 0.5517348130801627, 0.4633920582282235,
+      0.40562335954275935, 0.3995396536817307, 0.26724941643243644, 0.49804644183106694, 0.38217790261236106,
+      0.5218793240979595, 0.5160534330213933, 0.450461029556774, 0.4551279142596707, 0.5959622001413928,
+      0.492658638582149, 0.45311255589349103, 0.5843587338581989, 0.5699915424235774, 0.6591622484096723,
+      0.593642054766053, 0.5578664570062426, 0.4230053262285247, 0.4099128910157294, 0.273580625757117,
+      0.5962079541526388, 0.6784615534517457, 0.566220329764955, 0.4531246186802126, 0.46893970323166206]
+    transitions: {collided: push_1, failed: detect_1, succeeded: push_1}
+  push_1:
+    skill: push
+    params: [0.48957217880715775]
+    transitions: {failed: detect_1, succeeded: succeeded}
   detect_1:
     skill: detect
     params: []
-    transitions: {failed: detect_1, succeeded: nn_move_1}
-  nn_move_1:
-    skill: nn_move
-    params: [0.5495083942839231, 0.48892792530040374, 0.5047332969594194, 0.6948849766987102, 0.5412406939453703,
-      0.3857351836419278, 0.4936234391366949, 0.5241709497554451, 0.48124143789217555, 0.4820514005697769,
-      0.6035526869380601, 0.5428762976710282, 0.5557200588077745, 0.4542241568885484, 0.4037649317773993,
-      0.5120009612166988, 0.29617728581732117, 0.5892353955425906, 0.43006742383198043, 0.7982903244331373,
-      0.49077693054039373, 0.7657177093958643, 0.46868551430896827, 0.5103127527787309, 0.41404200437627414,
-      0.5074635363956784, 0.41643326604209757, 0.3763296775961634, 0.4612836759279931, 0.6431604830495677,
-      0.5894697930350993, 0.5755680960864793, 0.35781660629160855, 0.3358810237831402, 0.5625839973713151,
-      0.535629568363618, 0.41524236493519084, 0.5499798921335466, 0.5592600698736211, 0.5163923888110229]
-    transitions: {collided: nn_move_1, failed: push_1, succeeded: push_1}
-  push_1:
-    skill: push
-    params: [0.14400445074435003]
-    transitions: {failed: detect_1, succeeded: succeeded}
-provenance: {package_version: 0.1.0, task: reach, seed: 5, world: 'symbolic, calibrated by reach.yaml',
-  generation: 99, fitness: 0.006, final: true, stop_reason: target, confirmed_success_rate: 0.98, confirmed_trials: 100,
-  chosen: 'seeds 1 to 12 evolved, all met the target; seeds 1 to 7 validated in-process in Drake on 50 scenarios (seed 7): seed 1 40, 2 41, 3 35, 4 50, 5 50, 6 40, 7 46 successes; seed 5 chosen, tied with seed 4 and the smaller FSA (3 states against 4)'}
+    transitions: {failed: nn_move_1, succeeded: nn_move_1}
+provenance: {package_version: 0.1.0, task: reach, seed: 1, world: 'symbolic, calibrated by reach.yaml',
+  generation: 107, fitness: 0.006, final: true, stop_reason: target, confirmed_success_rate: 0.99, confirmed_trials: 100,
+  chosen: 'the only run: seed 1 with the task defaults, not chosen among several; its stop test passed 2912 of 3000 fresh scenarios'}

@@ -1,9 +1,32 @@
 format: fsa_evolve/skill_fsa
 version: 1
 task: stack
-start: place_1
+start: detect_1
 outcomes: [succeeded, failed]
 states:
+  detect_1:
+    skill: detect
+    params: []
+    transitions: {failed: detect_2, succeeded: detect_2}
+  detect_2:
+    skill: detect
+    params: []
+    transitions: {failed: detect_2, succeeded: grasp_1}
+  grasp_1:
+    skill: grasp
+    params: []
+    transitions: {failed: nn_move_1, succeeded: place_1}
+  nn_move_1:
+    skill: nn_move
+    params: [0.47116169304103067, 0.5278636686820621, 0.49794495410996814, 0.4816235603152873, 0.5200018428434856,
+      0.541488929584532, 0.4845476592324041, 0.5144728137879921, 0.4651121116635714, 0.5401828629360479,
+      0.5357965171757663, 0.5354447534016722, 0.48429234292859363, 0.4866142858890572, 0.49603831283310584,
+      0.5356841983710892, 0.47338950949883585, 0.5177701996246388, 0.49565291392612487, 0.5015857781326303,
+      0.49164406033584185, 0.5255684834363871, 0.5074835029489304, 0.5462902829374937, 0.45243301871476993,
+      0.5369097833655039, 0.5276643668597606, 0.45288157175655314, 0.5036574088181822, 0.46806528009686166,
+      0.47025549467730027, 0.5170785530468544, 0.50752538246251, 0.4757516784497031, 0.4925779100809141,
+      0.4538869691244493, 0.49158123914832064, 0.543337638848195, 0.5494497501458872, 0.47083861139300937]
+    transitions: {collided: fsa_reach_1, failed: detect_1, succeeded: place_1}
   place_1:
     skill: place
     params: []
@@ -11,35 +34,12 @@ states:
   fsa_reach_1:
     skill: fsa:reach.yaml
     params: []
-    transitions: {failed: failed, succeeded: check_reachable_1, timeout: place_1}
+    transitions: {failed: check_reachable_1, succeeded: detect_2, timeout: place_1}
   check_reachable_1:
     skill: check_reachable
-    params: [0.20674643400314782]
-    transitions: {reachable: succeeded, unreachable: detect_1}
-  detect_1:
-    skill: detect
-    params: []
-    transitions: {failed: detect_1, succeeded: grasp_1}
-  grasp_1:
-    skill: grasp
-    params: []
-    transitions: {failed: nn_move_1, succeeded: place_1}
-  nn_move_1:
-    skill: nn_move
-    params: [0.476276366505065, 0.4382544300073395, 0.5389882346998208, 0.5068649610124623, 0.4737809038602912,
-      0.5625758530239983, 0.5178761371149787, 0.49288564298419413, 0.5042176357837503, 0.6134779987973384,
-      0.5679785316373637, 0.520614343967235, 0.5250845191112118, 0.46479503198924604, 0.4592689090299899,
-      0.42898655928319457, 0.5384714744601107, 0.47620971396742995, 0.4106059576406243, 0.46179676088653177,
-      0.5010850896916687, 0.4391595569613059, 0.5275705626265215, 0.5390660799065904, 0.5565667393489429,
-      0.5090172834782483, 0.41761717560116807, 0.5313226695035758, 0.5299372889487348, 0.4925754708561645,
-      0.4001250175036069, 0.5929731164418652, 0.4444075867931339, 0.48761534675854235, 0.5303565046506837,
-      0.41351066099626427, 0.5110867012103473, 0.5684530503693527, 0.48911933861917173, 0.4224084624051845]
-    transitions: {collided: detect_1, failed: grasp_1, succeeded: fsa_reach_1}
-provenance: {package_version: 0.1.0, task: stack, seed: 8, generation: 70, fitness: 0.01, final: true,
-  stop_reason: target, confirmed_success_rate: 0.95, confirmed_trials: 100, settings: 'config/stack.yaml
-    (20 trials per evaluation, stall 150)', evolved_with: reachability map v1, symbolic_success_395: 0.906,
-  symbolic_success_200: 0.9, symbolic_success_395_map_v1: 0.972, symbolic_success_200_map_v1: 0.965, drake_success_50: 0.96,
-  chosen: 'the best in Drake of the 5 of 10 seeds validated there (seeds 1, 2, 7, 8, 9: 90, 82, 88, 96,
-    82 %)', drake_success_50_lagged_contact: 1.0, drake_contact_of_drake_success_50: sap,
-  calibrated_success_100: 0.91, calibrated: 'in the world calibrated by stack.yaml, calling the reach FSA evolved there:
-    91 of 100 scenarios (streams (11, k)); the figures before were measured in the uncalibrated world'}
+    params: [0.7301094701387616]
+    transitions: {reachable: nn_move_1, unreachable: check_reachable_1}
+provenance: {package_version: 0.1.0, task: stack, seed: 1, world: 'symbolic, calibrated by stack.yaml',
+  generation: 299, fitness: 0.021500000000000002, final: true, stop_reason: generations, confirmed_success_rate: 0.888,
+  confirmed_trials: 1000,
+  chosen: 'the only run: seed 1 with the task defaults, not chosen among several; no FSA passed the stop test for 95 % in 300 generations, and the race of the finalists chose this one'}

@@ -1,6 +1,8 @@
 """The evolution config: one frozen dataclass, loaded from YAML with every key checked.
 
 Precedence: these defaults < the task's defaults < a ``--config`` file < command-line flags.
+The defaults here are the ones every task shares; a task's ``defaults`` hold only what
+differs for it (``config/<task>.yaml`` writes both out, generated from them).
 Each field's check (its kind and bounds) sits beside it; the GA's operators are chosen by name
 from the registries in ``fsa_evolve.operators``, so a new one needs no change to the engine.
 """
@@ -33,7 +35,7 @@ class EvolutionConfig:
     """The settings of an evolution (``docs/config.md`` lists them, made from the fields below)."""
 
     population: int = _setting(100, "int", minimum=2, maximum=100_000, doc="genomes per generation")
-    generations: int = _setting(200, "int", minimum=1, maximum=1_000_000, doc="generations at most")
+    generations: int = _setting(300, "int", minimum=1, maximum=1_000_000, doc="generations at most")
     elitism: int = _setting(2, "int", minimum=0, doc="the best genomes carried over unchanged each generation")
     selection: str = _setting("tournament", "choice", choices="SELECTIONS",
                               doc="how parents are chosen: tournament, roulette, or one registered")
@@ -72,7 +74,8 @@ class EvolutionConfig:
                                                 "best that reaches target_fitness is re-tested on up to 3,000 "
                                                 "fresh scenarios and passes only when an exact binomial test puts "
                                                 "it above target_success - target_margin (5 % error over the run)")
-    target_margin: float = _setting(0.02, "prob", doc="the stop test's margin; 0 asks for target_success itself")
+    target_margin: float = _setting(0.0, "prob", doc="the stop test's margin: it passes an FSA only when sure it "
+                                                      "succeeds more often than target_success - target_margin")
     resample: bool = _setting(False, "bool",
                               doc="elites keep the trials of every generation they lived through; genomes are "
                                   "ranked by their mean over all their trials, shrunk towards the population's "

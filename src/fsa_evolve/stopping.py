@@ -2,10 +2,10 @@
 
 A generation's best that reaches the target fitness is re-tested on fresh scenarios in stages
 (``STAGES``: 100, then 300, 1,000 and 3,000 in all). At each stage an exact one-sided binomial
-test asks whether its success rate is above ``floor`` = target success - margin (``MARGIN``
-unless the run sets another; 0 asks for the target itself); it passes when the test's p-value
-is at most the stage's level, and gives up once its observed rate is below ``give_up`` =
-target success - ``MARGIN`` (the floor itself when the margin is ``MARGIN``). A run tests one candidate after
+test asks whether its success rate is above ``floor`` = target success - margin (the run's
+``target_margin``, 0 by default: the target itself); it passes when the test's p-value is at
+most the stage's level, and gives up once its observed rate is below ``give_up`` = target
+success - ``MARGIN``. A run tests one candidate after
 another, so the chance ``ALPHA`` is shared out over its tests as well as their stages: its
 j-th test has ``ALPHA`` 6 / (pi^2 j^2) (these sum to ``ALPHA``), split evenly over the
 stages. By the union bound, an FSA whose true rate is at the floor or below passes any of
@@ -21,7 +21,7 @@ from typing import Sequence
 import numpy as np
 
 STAGES = (100, 300, 1000, 3000)
-MARGIN = 0.02
+MARGIN = 0.02  # how far below the target an observed rate ends a test
 ALPHA = 0.05
 
 

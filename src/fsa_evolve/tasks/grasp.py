@@ -139,7 +139,5 @@ def make_task() -> Task:
         library=library,
         make_world=make_world,
         score=score,
-        defaults={"population": 100, "trials": 10, "budget": 30,
-                  "target_fitness": 0.04, "stall_generations": 80,
-                  "generations": 300},
+        defaults={"target_fitness": 0.04, "target_success": 0.95},  # what differs from fsa_evolve.config's
     )

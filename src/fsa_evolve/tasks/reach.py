@@ -47,6 +47,12 @@ def score(world: SymbolicWorld, episode: Episode) -> tuple[float, bool]:
     return 1.0 + min(math.hypot(bx - SWEET[0], by - SWEET[1]) / RANGE, 1.0), False
 
 
+# What differs from fsa_evolve.config's defaults: 20 scenarios per evaluation, and a run that
+# ends only when its stop test is sure of 95 % (the settings that did best on untuned seeds;
+# docs/results.md measures them).
+DEFAULTS = {"trials": 20, "target_fitness": 0.04, "target_success": 0.95}
+
+
 def make_task() -> Task:
     return Task(
         name="reach",
@@ -54,7 +60,6 @@ def make_task() -> Task:
         library=library(SKILLS),
         make_world=WorldFactory(make_scenario, calibration=config_dir("calibration", "reach.yaml")),
         score=score,
-        defaults={"population": 100, "trials": 10, "budget": 30, "target_fitness": 0.04,
-                  "stall_generations": 150, "generations": 300},
+        defaults=DEFAULTS,
         world_skills=library(WORLD_SKILLS),
     )

@@ -71,14 +71,15 @@ def _gap(world: SymbolicWorld, name: str) -> float:
     return min(math.hypot(bx - GRASP_SPOT[0], by - GRASP_SPOT[1]) / 1.5, 1.0)
 
 
-# 20 scenarios per evaluation: with 10, an FSA that fails one stack in ten often scored a clean
-# 0 and the GA latched on to such luck (10 seeds: 82-96 % on 200 scenarios); 20 halves that noise.
-DEFAULTS = {"population": 100, "trials": 20, "budget": 40, "target_fitness": 0.03,
-            "stall_generations": 150, "generations": 300}
+# What differs from fsa_evolve.config's defaults. 20 scenarios per evaluation: with 10, an FSA
+# that fails one stack in ten often scored a clean 0 and the GA latched on to such luck (10
+# seeds: 82-96 % on 200 scenarios); 20 halves that noise. A run ends only when its stop test
+# is sure of 95 %.
+DEFAULTS = {"trials": 20, "budget": 40, "target_fitness": 0.03, "target_success": 0.95}
 # With approach, 4-state loops stack 95 to 99 % and the GA finds them within tens of
-# generations; at 0.03 the stop rule (at most 3 failures in 100) let a 95 % one through after
-# 13 generations (a pilot). 0.015 asks for at most one failure in 100 confirmation scenarios.
-APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015}
+# generations; 0.015 asks for at most one failure in 100 scenarios before the stop test, and
+# the stop test for 98 % (docs/results.md measures these settings on untuned seeds).
+APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015, "target_success": 0.98}
 
 
 def make_task(reuse: bool = True, approach: bool = False) -> Task:
