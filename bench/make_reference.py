@@ -166,7 +166,7 @@ def config_reference() -> str:
     return "\n".join(out) + "\n"
 
 
-BUILT_IN_TASKS = ("grasp", "reach", "stack", "stack_flat", "stack_approach", "stack_approach_flat")
+BUILT_IN_TASKS = ("grasp", "reach", "move_to_grasp", "stack", "stack_flat", "stack_approach", "stack_approach_flat")
 
 
 def _yaml_value(value: Any) -> str:

@@ -384,7 +384,7 @@ def test_the_shipped_config_file_loads(tmp_path) -> None:
         in done.stdout
 
 
-@pytest.mark.parametrize("name", ["grasp", "reach", "stack", "stack_flat", "stack_approach",
+@pytest.mark.parametrize("name", ["grasp", "reach", "move_to_grasp", "stack", "stack_flat", "stack_approach",
                                   "stack_approach_flat"])
 def test_the_shipped_config_file_is_the_task_defaults_written_out(name: str) -> None:
     """config/<task>.yaml is made from the task (bench/make_reference.py; test_docs checks it is

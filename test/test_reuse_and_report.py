@@ -128,7 +128,7 @@ def test_nn_weights_start_small() -> None:
 
 # The stack tasks' recorded runs (seed 1, 300 generations) take 5 to 8 minutes on 2 cores, beyond
 # what the suite can spend on one test: their files are checked by replaying their end-of-run re-test.
-@pytest.mark.parametrize("name", ["reach"])
+@pytest.mark.parametrize("name", ["reach", "move_to_grasp"])
 def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: str) -> None:
     """Provenance you can check: the seed in the shipped file's provenance evolves that very FSA."""
     import yaml

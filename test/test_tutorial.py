@@ -23,13 +23,13 @@ README = ROOT / "README.md"
 
 
 def tutorial_commands() -> list[str]:
-    """The shell lines of the tutorial's one code block."""
+    """The shell lines of the tutorial's code blocks, in order (one shell runs them all)."""
     text = README.read_text()
     section = text[text.index("## Your own task"):]
     section = section[:section.index("\n## ", 1)]
     blocks = re.findall(r"```sh\n(.*?)```", section, re.S)
-    assert len(blocks) == 1, "the tutorial has one shell block"
-    return [line for line in blocks[0].splitlines() if line.strip()]
+    assert len(blocks) == 2, "the tutorial has two shell blocks: the door, and its reuse"
+    return [line for block in blocks for line in block.splitlines() if line.strip()]
 
 
 def kill_marked(mark: str) -> None:
@@ -79,6 +79,14 @@ def test_the_tutorial_runs_as_written(tmp_path: Path) -> None:
     assert "  trace: " in out and "  step 1: " in out
     document = yaml.safe_load((run / "best.yaml").read_text())
     assert document["task"] == "door_task:make_task" and len(document["states"]) == 5
+    # The reuse: the passage with the door FSA as a skill, and without it.
+    passage = yaml.safe_load((run.parent / "passage" / "best.yaml").read_text())
+    assert "fsa:door.yaml" in {s["skill"] for s in passage["states"].values()}
+    assert ("evolved an FSA for task 'door_task.passage:make_task': 5 generations (stopped: target)" in out
+            and "confirmed on 100 fresh scenarios: 100% success (95 % CI 96% to 100%), 3 states" in out), out
+    assert "evolved an FSA for task 'door_task.passage:make_flat_task': 98 generations (stopped: target)" in out, out
+    assert "confirmed on 100 fresh scenarios: 100% success (95 % CI 96% to 100%), 6 states" in out, out
+    assert "fsa_door_1  [fsa:door.yaml]" in out, out
 
 
 def test_the_tutorials_python_script_evolves_the_same_fsa_on_two_workers(tmp_path: Path) -> None:

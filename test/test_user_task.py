@@ -177,10 +177,46 @@ def test_the_api_refuses_to_overwrite_a_run_and_checks_its_settings(tmp_path: Pa
         evolve(task, config={"population": 0})
 
 
+def test_an_evolved_fsa_file_is_a_skill_of_a_new_task_through_the_api(tmp_path) -> None:
+    """fsa_skill: the file read now, named by its file name, its machine's outcomes and
+    timeout, running the skills given; a new task evolves and runs with it; a missing file or
+    a skill the file needs and the library lacks is a one-line error naming the file."""
+    import re
+    from fsa_evolve.api import InputError, Skill, SkillFsa, SkillLibrary, SkillSpec, State, Task, evaluate, evolve, \
+        fsa_skill, save_fsa
+
+    inner = SkillLibrary.of([Skill(SkillSpec("flip", ("heads", "tails")), _flip)])
+    fsa = SkillFsa("flip_1", (State("flip_1", "flip", (), (("heads", "succeeded"), ("tails", "flip_1"))),))
+    path = tmp_path / "coin.yaml"
+    save_fsa(path, fsa, task="coin")
+    skill = fsa_skill(path, inner)
+    assert skill.name == "fsa:coin.yaml" and skill.spec.outcomes == ("succeeded", "failed", "timeout")
+    task = Task("twice", "call the coin FSA", SkillLibrary.of([skill]), lambda rng: {"heads": 0}, _twice)
+    result = evolve(task, seed=1, config={"population": 10, "generations": 3, "trials": 4})
+    assert "fsa:coin.yaml" in {s.skill for s in result.best.states}
+    assert evaluate(task, result.best, trials=20)["trials"] == 20
+    with pytest.raises(InputError, match=re.escape(f"{tmp_path / 'nothing.yaml'}: no such FSA file")):
+        fsa_skill(tmp_path / "nothing.yaml", inner)
+    with pytest.raises(InputError, match="coin.yaml") as caught:
+        fsa_skill(path, SkillLibrary.of([]))
+    assert "\n" not in str(caught.value)
+
+
+def _flip(values, world, blackboard, rng):
+    if rng.random() < 0.5:
+        world["heads"] += 1
+        return "heads"
+    return "tails"
+
+
+def _twice(world, episode):
+    return (0.0, True) if episode.outcome == "succeeded" and world["heads"] >= 1 else (1.0, False)
+
+
 PUBLIC_API = {
     "fsa_evolve.api": ["ParamSpec", "SkillSpec", "Skill", "SkillFunction", "SkillLibrary", "Blackboard", "Task",
                        "Episode", "DEFAULT_OUTCOMES", "TIMEOUT", "get_task", "SkillFsa", "State", "Plan", "load",
-                       "save_fsa", "dump_fsa", "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate",
+                       "save_fsa", "dump_fsa", "fsa_skill", "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate",
                        "draw", "run", "FsaEvolveError", "InputError", "SkillError", "Genome", "register_mutation",
                        "register_crossover", "register_selection"],
     "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "serve_task",

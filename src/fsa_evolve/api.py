@@ -21,6 +21,13 @@ state's parameters in the skill's units (``ParamSpec.lo .. hi``), ``world`` what
 numpy Generator (the only source of randomness, so a seed decides everything). ``score(world,
 episode) -> (fitness, success)`` is minimised: 0 is a clean success.
 
+An evolved FSA becomes one skill of a new task (the paper's reuse): ``fsa_skill(path,
+skills)`` reads the file now and returns the skill ``fsa:<file name>``, whose outcomes are the
+file's machine outcomes and ``timeout``; put it in the new task's library beside the skills
+the file's states run (``skills``). An FSA evolved with it names the file by its name only:
+where it runs outside the task (the executive), the file is looked up beside the FSA that
+names it, then in the package's ``config/fsa/``.
+
 Operators of one's own are registered by name and then named in a config like the built-in
 ones (``mutation: mine``): ``register_mutation(name, fn)`` with ``fn(genome, *, rng, config,
 specs) -> Genome``, ``register_crossover(name, fn)`` with ``fn(a, b, *, rng, config, specs) ->
@@ -50,7 +57,8 @@ from fsa_evolve.fsa import DEFAULT_OUTCOMES, TIMEOUT, Episode, SkillFsa, State
 from fsa_evolve.fsa_io import dump_fsa, read_fsa_document, save_fsa
 from fsa_evolve.genome import Genome
 from fsa_evolve.operators import register
-from fsa_evolve.runtime import Plan, load_plan
+from fsa_evolve.runtime import PREFIX, Plan, load_plan
+from fsa_evolve.runtime import fsa_skill as _fsa_skill
 from fsa_evolve.runtime import run_fsa as _run_fsa
 from fsa_evolve.skills import Blackboard, ParamSpec, Skill, SkillFunction, SkillLibrary, SkillSpec
 from fsa_evolve.streams import Stream, make_rng
@@ -62,6 +70,8 @@ __all__ = [
     "DEFAULT_OUTCOMES", "TIMEOUT", "get_task",
     # FSAs and their files
     "SkillFsa", "State", "Plan", "load", "save_fsa", "dump_fsa",
+    # an evolved FSA as a skill of a new task
+    "fsa_skill",
     # evolving, evaluating, drawing, running
     "EvolutionConfig", "RunResult", "Reporter", "evolve", "evaluate", "draw", "run",
     # errors
@@ -147,6 +157,18 @@ def run(task: TaskRef, fsa: SkillFsa | Plan | str | Path, *, seed: int = 1, budg
     world = task.make_world(rng) if world is None else world
     episode = _run_fsa(_fsa(fsa, task), task.all_skills, world, rng=rng, budget=budget or _config(task, None).budget)
     return world, episode
+
+
+def fsa_skill(path: str | Path, skills: SkillLibrary) -> Skill:
+    """The evolved FSA in the file ``path`` as one skill, ``fsa:<file name>``, running the
+    skills of ``skills`` (those its states name; its own ``fsa:`` states are loaded from their
+    files). Its outcomes are the FSA's machine outcomes and ``timeout``; a call runs it to its
+    end with a budget of its own (30 steps) and is one step of the FSA that calls it. A file
+    that cannot be read or names a skill ``skills`` lacks raises ``InputError``."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(str(path), "no such FSA file")
+    return _fsa_skill(f"{PREFIX}{path.name}", skills, base=path.parent)
 
 
 def register_mutation(name: str, fn: Any) -> None:

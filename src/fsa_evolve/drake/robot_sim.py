@@ -485,7 +485,8 @@ def _half_height(thing: Item, X: RigidTransform) -> float:
 
 
 def truth_world(scenario: Scenario, config: WorldConfig, referee: dict) -> WorldState:
-    """A ``WorldState`` holding a referee's report, for a task's score."""
+    """A ``WorldState`` holding a referee's report, for a task's score (an object tilted past
+    ``TIPPED`` on the table counts as knocked over)."""
     world = WorldState(scenario, config)
     world.rx, world.ry = referee["robot"]
     world.pos = {k: tuple(v) for k, v in referee["pos"].items()}
@@ -493,5 +494,7 @@ def truth_world(scenario: Scenario, config: WorldConfig, referee: dict) -> World
     world.pushed = referee["pushed"]
     world.stacked = tuple(referee["stacked"]) if referee["stacked"] else None
     world.fallen = set(referee["fallen"])
+    world.toppled = {name for name, degrees in referee.get("tilt_degrees", {}).items()
+                     if name not in world.fallen and name != world.held and np.radians(degrees) > TIPPED}
     world.collisions = referee["collisions"]
     return world

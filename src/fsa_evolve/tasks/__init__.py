@@ -65,6 +65,12 @@ def _reach() -> Task:
     return make_task()
 
 
+def _move_to_grasp() -> Task:
+    from fsa_evolve.tasks.move_to_grasp import make_task
+
+    return make_task()
+
+
 def _stack(reuse: bool, approach: bool) -> Task:
     from fsa_evolve.tasks.stack import make_task
 
@@ -72,7 +78,7 @@ def _stack(reuse: bool, approach: bool) -> Task:
 
 
 _FACTORIES: dict[str, Callable[[], Task]] = {
-    "grasp": _grasp, "reach": _reach,
+    "grasp": _grasp, "reach": _reach, "move_to_grasp": _move_to_grasp,
     "stack": partial(_stack, True, False), "stack_flat": partial(_stack, False, False),
     "stack_approach": partial(_stack, True, True), "stack_approach_flat": partial(_stack, False, True)}
 _CACHE: dict[str, Task] = {}
