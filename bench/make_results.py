@@ -111,7 +111,8 @@ def seeds_section(task: str) -> list[str]:
 
 
 RELIABILITY = {"defaults": "the task's defaults (a stop test sure of the target, no stop on stall)",
-               "today": "the task's settings when measured (no stop test of a success rate; a stop on stall)",
+               "earlier_defaults": "the task's defaults when measured (no stop test of a success rate; a stop on "
+                                   "stall)",
                "staged": "the staged stop rule and the finalists' race",
                "restarts": "the staged rule and restarts after 30 stalled generations",
                "islands": "the staged rule and 4 islands, migration every 10 generations",
@@ -130,7 +131,14 @@ RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
                       ("-strict", ": the stop test without a margin, and more evidence", ""),
-                      ("-resample", ": elites that keep their trials, 600 generations", ""))
+                      ("-resample", ": elites that keep their trials, 600 generations", ""),
+                      ("-defaults", ": the task's defaults, in the calibrated world", ""))
+
+
+def named(variant: str) -> str:
+    """A variant's name in the tables: ``today``, in the files measured before the defaults
+    changed, is the defaults of then."""
+    return "earlier_defaults" if variant == "today" else variant
 
 
 def trials(task: str, settings: dict) -> int:
@@ -167,7 +175,7 @@ def reliability_section() -> list[str]:
             rows = v["rows"]
             rates = sorted(r["success_rate"] for r in rows)
             stopped = [r["success_rate"] for r in rows if r["stop_reason"] == "target"]
-            body.append([f"{key}: {RELIABILITY.get(key, key)}", f"{v['reached']} of {len(rows)}",
+            body.append([f"{named(key)}: {RELIABILITY.get(named(key), key)}", f"{v['reached']} of {len(rows)}",
                          pct(statistics.median(rates)), pct(rates[0]),
                          f"{statistics.median(r['generations'] for r in rows):g}",
                          f"{sum(r['evaluations'] for r in rows) / len(rows) * trials(task, v['settings']) / 1000:,.0f}",
@@ -196,7 +204,7 @@ def reliability_section() -> list[str]:
                       f"reached it on the fresh scenarios, {near} more {'was' if near == 1 else 'were'} within 2 points "
                       f"of it and "
                       f"{len(held) - at - near} below (the worst {pct(min(held))})"
-                      + (f"; `today` (no stop test) stopped {len(today)} runs, {sum(h < target for h in today)} of them "
+                      + (f"; `earlier_defaults` (no stop test) stopped {len(today)} runs, {sum(h < target for h in today)} of them "
                          f"short of the target (the worst {pct(min(today))})" if today else "")
                       + (". The staged variants' other misses are runs that never passed: "
                          + ", ".join(f"{sum(r['stop_reason'] == why for r in misses)} {what}"
@@ -216,7 +224,7 @@ def reliability_section() -> list[str]:
                 cells.append(f"{pct(r['success_rate'])}{'*' if r['stop_reason'] == 'target' else ''} "
                              f"({pct(low, 0)} to {pct(high, 0)})")
             body.append([str(seed), *cells])
-        lines += table(["seed", *keys], body, ["---:"] + [":--"] * len(keys))
+        lines += table(["seed", *map(named, keys)], body, ["---:"] + [":--"] * len(keys))
         lines += ["", source(name, data), ""]
     return lines
 
@@ -436,7 +444,7 @@ def ros_section() -> list[str]:
         name = f"ros-{task}.json"
         data = load(name)
         n = data["trials"]
-        body.append([f"`{data['fsa']}`", str(n), rate(data["successes"], n), rate(data["drake_successes"], n),
+        body.append([measured_fsa(data), str(n), rate(data["successes"], n), rate(data["drake_successes"], n),
                      str(len(data["disagreements"])), f"{data['time_split']['wall_per_trial']:.1f}"])
         trials = {t["trial"]: t for t in data["per_trial"]}
         for d in data["disagreements"]:

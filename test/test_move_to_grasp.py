@@ -95,3 +95,12 @@ def test_a_referees_tilted_object_counts_as_knocked_over() -> None:
     referee["tilt_degrees"] = {"object": 2.0}
     assert truth_world(world.scenario, world.config, referee).toppled == set()
     assert w.WorldState(world.scenario, world.config).toppled == set()
+
+
+def test_the_design_states_the_tasks_bounds() -> None:
+    from conftest import ROOT
+    from fsa_evolve.drake.physics import TIPPED
+
+    design = " ".join((ROOT / "docs" / "design.md").read_text().split())
+    assert mtg.STILL == 0.02 and "standing within 2 cm of where it started" in design
+    assert math.isclose(TIPPED, math.radians(30.0)) and "an object tilted past 30° counts as knocked over" in design

@@ -327,22 +327,20 @@ def test_resample_must_be_true_or_false():
 
 
 def test_the_task_defaults_are_the_settings_measured_on_untuned_seeds():
-    """The README's share of untuned seeds that reach the target is the one measured under
-    settings every one of which is the task's default today."""
+    """The README's share of untuned seeds that reach the target is the one measured with the
+    task's defaults as they are (every setting the runs recorded)."""
     readme = " ".join((ROOT / "README.md").read_text().split())
-    for task, (variant, said) in MEASURED_DEFAULTS.items():
-        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{task}-strict.json").read_text())
-        settings = measured["variants"][variant]["settings"]
-        defaults = make_config(get_task(task).defaults, source=task).to_dict()
-        assert {k: v for k, v in settings.items() if k != "target_success"} == \
-            {k: defaults[k] for k in settings if k != "target_success"}, task
-        assert settings.get("target_success", measured["target"]) == defaults["target_success"] == measured["target"]
-        assert said.format(reached=measured["variants"][variant]["reached"]) in readme, task
+    for task, said in MEASURED_DEFAULTS.items():
+        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{task}-defaults.json").read_text())
+        variant = measured["variants"]["defaults"]
+        assert variant["config"] == make_config(get_task(task).defaults, source=task).to_dict(), task
+        assert measured["target"] == variant["config"]["target_success"]
+        assert said.format(reached=variant["reached"], seeds=len(variant["rows"])) in readme, task
 
 
 MEASURED_DEFAULTS = {
-    "reach": ("trials20_uncapped", "with them {reached} of 20 untuned seeds evolved `reach` FSAs that succeed 95 %"),
-    "stack_approach": ("strict_uncapped", "(`stack_approach`: {reached} of 20, 98 %)"),
+    "reach": "with them {reached} of {seeds} untuned seeds evolved `reach` FSAs that succeed 95 %",
+    "stack_approach": "`stack_approach`: {reached} of {seeds} at 98 %",
 }
 
 
