@@ -398,6 +398,7 @@ def calibration_section() -> list[str]:
 
 
 ROS_TASKS = ("reach", "stack_approach")
+WORLDS_TASKS = ("reach", "move_to_grasp", "stack_approach")  # the three-worlds files, worlds-T.json
 
 
 def why(d: dict[str, Any], trial: dict[str, Any]) -> str:
@@ -477,6 +478,8 @@ def worlds_why(t: dict[str, Any]) -> str:
         return "a push moved its object less than 5 cm"
     if t["ros_outcome"] == "timeout":
         return "the FSA ran out of steps"
+    if t["ros_outcome"] == "succeeded" and not t["ros"]:
+        return "the FSA said succeeded; the task's test of the final poses did not pass"
     return "the robot's account names no failure" if t["ros"] else "the last skill failed"
 
 
@@ -553,7 +556,7 @@ def worlds_section() -> list[str]:
              "the exact two-sided McNemar test (the trials one world wins and the other loses).", "",
              calibration_age(), ""]
     body, split = [], []
-    for task in ROS_TASKS:
+    for task in WORLDS_TASKS:
         name = f"worlds-{task}.json"
         data = load(name)
         w = data["worlds"]
@@ -564,7 +567,7 @@ def worlds_section() -> list[str]:
         split += [[f"`{task}`", str(t["trial"]), *("yes" if t[k] else "no" for k in ("symbolic", "drake", "ros")),
                    worlds_why(t)] for t in data["disagreeing_trials"]]
     pair_names = [p.replace("-", " − ").replace("drake", "Drake").replace("ros", "ROS")
-                  for p in load(f"worlds-{ROS_TASKS[0]}.json")["pairs"]]
+                  for p in load(f"worlds-{WORLDS_TASKS[0]}.json")["pairs"]]
     lines += table(["FSA", "scenarios", "symbolic", "Drake in-process", "through ROS", *pair_names], body,
                    [":--", "---:", ":--", ":--", ":--", ":--", ":--", ":--"])
     lines += ["", "The trials on which any two worlds disagree, with what the robot's account (the skill server's "
@@ -572,8 +575,8 @@ def worlds_section() -> list[str]:
     lines += table(["task", "trial", "symbolic", "Drake", "ROS", "the robot's account"], split,
                    [":--", "---:", ":--", ":--", ":--", ":--"])
     only_ros = {task: sum(t["ros"] and not t["drake"] for t in load(f"worlds-{task}.json")["disagreeing_trials"])
-                for task in ROS_TASKS}
-    before = [task for task in ROS_TASKS if not _measured_after(f"bench/results/worlds-{task}.json", REFEREE_FIX)]
+                for task in WORLDS_TASKS}
+    before = [task for task in WORLDS_TASKS if not _measured_after(f"bench/results/worlds-{task}.json", REFEREE_FIX)]
     after = {task: n for task, n in only_ros.items() if task not in before}
     text = "Where ROS succeeded and in-process Drake did not (" + ", ".join(
         f"`{task}`: {n}" for task, n in only_ros.items()) + "), the robot's account names no failure."
@@ -590,7 +593,7 @@ def worlds_section() -> list[str]:
                  "the transport that is not explained yet.")
     lines += ["", text]
     lines.append("")
-    for task in ROS_TASKS:
+    for task in WORLDS_TASKS:
         lines += [source(f"worlds-{task}.json", load(f"worlds-{task}.json")), ""]
     return lines
 
@@ -760,7 +763,7 @@ def performance_md() -> str:
                      f"{samples} samples + {sum(held['samples'].values())} held out",
                      f"{prov['wall_seconds'] + held['wall_seconds']:.0f}",
                      f"{prov['wall_seconds'] / samples:.2f}"])
-    for task in ROS_TASKS:
+    for task in WORLDS_TASKS:
         data = load(f"worlds-{task}.json")
         drake = data["wall_seconds"]["drake"]
         body.append([f"validate `{data['fsa']}` in-process", f"{data['trials']} scenarios", f"{drake:.0f}",
@@ -836,7 +839,7 @@ DOCUMENTS = {"results.md": results_md, "performance.md": performance_md}
 def readme_ros_line() -> str:
     """The README's figures of the shipped FSAs in the three worlds (``--check`` finds them there)."""
     parts = []
-    for task in ROS_TASKS:
+    for task in WORLDS_TASKS:
         data = load(f"worlds-{task}.json")
         w = data["worlds"]
         shipped = measured_fsa(data).split("` ", 1)[1:]
