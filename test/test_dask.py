@@ -69,6 +69,25 @@ def test_the_command_line_runs_on_a_local_dask_cluster(tmp_path):
         {k: v for k, v in json.loads(again.stdout).items() if k not in strip}
 
 
+def test_a_taken_dashboard_port_leaves_the_command_line_quiet(tmp_path):
+    """Port 8787 (Dask's default HTTP port) held by another program: the local cluster takes
+    another, and stderr carries no warning, so one-line errors stay one line."""
+    import socket
+
+    holder = socket.socket()
+    try:
+        holder.bind(("127.0.0.1", 8787))
+        holder.listen(1)
+    except OSError:
+        pass  # already held by another program: the same case
+    try:
+        done = cli("evolve", "--task", "grasp", "--generations", "1", "--population", "4", "--trials", "1",
+                   "--workers", "local:2", "--out", str(tmp_path / "run"), check=True)
+    finally:
+        holder.close()
+    assert "8787" not in done.stderr and "Warning" not in done.stderr, done.stderr
+
+
 def test_evolve_runs_on_an_existing_cluster_given_by_its_scheduler_address(tmp_path):
     import subprocess
     import sys

@@ -21,6 +21,7 @@ import os
 import signal
 import threading
 import time
+import warnings
 from concurrent.futures.process import BrokenProcessPool
 from typing import Callable, Iterable, Iterator, Protocol, Sequence, TypeVar
 
@@ -206,8 +207,10 @@ class DaskExecutor:
             if address:
                 self.client = Client(address, timeout=timeout)
             else:
-                self.cluster = LocalCluster(n_workers=local_workers or 1, threads_per_worker=1, processes=True,
-                                            dashboard_address=None, silence_logs=50)
+                with warnings.catch_warnings():  # the scheduler's HTTP port: another if 8787 is taken, silently
+                    warnings.filterwarnings("ignore", message="Port .* is already in use", category=UserWarning)
+                    self.cluster = LocalCluster(n_workers=local_workers or 1, threads_per_worker=1, processes=True,
+                                                dashboard_address=None, silence_logs=50)
                 self.client = Client(self.cluster, timeout=timeout)
         except (OSError, TimeoutError) as exc:
             raise InputError("--scheduler", f"cannot reach the Dask scheduler at {address}: {exc}") from None
