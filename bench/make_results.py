@@ -517,14 +517,18 @@ def calibration_age() -> str:
               "symbolic column is the world it measured, the one the shipped FSA was evolved in.")
 
 
-def measured_fsa(data: dict[str, Any]) -> str:
-    """How a three-worlds file's FSA is named: its path, and the commit it was shipped at when the
-    file in config/fsa/ has changed since the measurement."""
+def replaced_at(data: dict[str, Any]) -> str | None:
+    """The commit a three-worlds or ROS file measured at, when its FSA in config/fsa/ has
+    changed since the measurement; None when the file there is the one measured."""
     commit = data["commit"].split("+")[0]
     then = subprocess.run(["git", "show", f"{commit}:{data['fsa']}"], cwd=ROOT, capture_output=True, text=True)
-    if then.returncode == 0 and then.stdout == (ROOT / data["fsa"]).read_text():
-        return f"`{data['fsa']}`"
-    return f"`{data['fsa']}` as shipped at {commit[:7]} (replaced since)"
+    return None if then.returncode == 0 and then.stdout == (ROOT / data["fsa"]).read_text() else commit[:7]
+
+
+def measured_fsa(data: dict[str, Any]) -> str:
+    """How a measured FSA is named in a table: its path, and when replaced since, the commit."""
+    commit = replaced_at(data)
+    return f"`{data['fsa']}`" + (f" as shipped at {commit} (replaced since)" if commit else "")
 
 
 def shipped_section() -> list[str]:
@@ -534,7 +538,7 @@ def shipped_section() -> list[str]:
     lines = ["## The shipped FSAs", "",
              "Each FSA in `config/fsa/` is the best FSA of one `fsa-evolve evolve --task T --seed S` run with the "
              "task's defaults; its provenance (at the end of the file) records the run, and a test evolves the "
-             "`reach` one again and compares them state for state, and replays the run's end-of-run re-test of "
+             "`reach` and `move_to_grasp` ones again and compares them state for state, and replays the run's end-of-run re-test of "
              "the others.", ""]
     body = []
     for path in sorted((ROOT / "config" / "fsa").glob("*.yaml")):
@@ -842,8 +846,8 @@ def readme_ros_line() -> str:
     for task in WORLDS_TASKS:
         data = load(f"worlds-{task}.json")
         w = data["worlds"]
-        shipped = measured_fsa(data).split("` ", 1)[1:]
-        parts.append(f"`{task}`{' ' + shipped[0] if shipped else ''} on {data['trials']} scenarios (seed {data['seed']}) {pct(w['ros']['rate'])} through "
+        commit = replaced_at(data)
+        parts.append(f"`{task}`{f' as shipped at {commit} (replaced since)' if commit else ''} on {data['trials']} scenarios (seed {data['seed']}) {pct(w['ros']['rate'])} through "
                      f"ROS, {pct(w['drake']['rate'])} in-process, {pct(w['symbolic']['rate'])} symbolic")
     return "; ".join(parts) + "."
 
