@@ -5,12 +5,14 @@ open bag. Either may be out of the arm's reach at the start. Success: at the end
 on the other (symbolically: a place the support can hold; in Drake: the top object rests
 on, or in, the other after settling) and the FSA ends with ``succeeded``.
 
-Two variants make the paper's argument for reuse: ``stack`` may call the evolved reach FSA
-as a skill (``fsa:reach.yaml``, the file shipped in ``config/fsa``); ``stack_flat`` has the
-same skills without it, so it must evolve its own way of moving to the objects. Neither has
-a hand-made motion. ``stack_approach`` is ``stack`` plus ``approach`` (the base motion
-relative to a detected object): every skill of the world that stacking can use;
-``stack_approach_flat`` is the same without the reach FSA.
+Two variants make the paper's argument for reuse: ``stack`` may call the evolved
+move_to_grasp FSA as a skill (``fsa:move_to_grasp.yaml``, the file shipped in
+``config/fsa``: it drives until the selected object is within the grasp's reach and leaves
+it standing); ``stack_flat`` has the same skills without it, so it must evolve its own way of
+moving to the objects. Neither has a hand-made motion. ``stack_approach`` adds ``approach``
+(the base motion relative to a detected object) and may call the evolved reach FSA
+(``fsa:reach.yaml``, with which its shipped FSA was evolved and measured): every skill of the
+world that stacking can use; ``stack_approach_flat`` is the same without the reach FSA.
 """
 
 from __future__ import annotations
@@ -26,7 +28,10 @@ from fsa_evolve.tasks import Task
 from fsa_evolve.tasks.manipulation import SKILLS, TABLE_X, Scenario, SymbolicWorld, Thing, WorldFactory, library
 
 FLAT_SKILLS = ("select", "detect", "nn_move", "check_reachable", "grasp", "place", "open_gripper")
-REACH_SKILL = "fsa:reach.yaml"
+# The evolved FSA each variant may reuse, and the skills its states run: stack's moves the
+# robot until the selected object is within the grasp's reach; stack_approach's is reach.
+REUSED = {False: ("fsa:move_to_grasp.yaml", ("detect", "nn_move", "check_reachable")),
+          True: ("fsa:reach.yaml", ("detect", "nn_move", "check_reachable", "push"))}
 EDGE = (0.40, 0.80)
 DEPTH = (0.05, 0.30)
 LATERAL = (-0.90, 0.70)
@@ -84,13 +89,14 @@ APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015, "target_success": 0.98
 
 def make_task(reuse: bool = True, approach: bool = False) -> Task:
     skills = library(FLAT_SKILLS + (("approach",) if approach else ()))
+    reused, inner = REUSED[approach]
     if reuse:
-        inner = library(("detect", "nn_move", "check_reachable", "push"))
-        skills = type(skills).of([*skills.skills.values(), fsa_skill(REACH_SKILL, inner)])
+        skills = type(skills).of([*skills.skills.values(), fsa_skill(reused, library(inner))])
     return Task(
         name="stack" + ("_approach" if approach else "") + ("" if reuse else "_flat"),
         description=("stack one of two objects on the other" + (", with the hand-made approach" if approach else "")
-                     + (", with the evolved reach FSA as a skill" if reuse else ", without reusing an evolved FSA")),
+                     + (f", with the evolved FSA {reused[4:]} as a skill" if reuse
+                        else ", without reusing an evolved FSA")),
         library=skills,
         make_world=WorldFactory(make_scenario, calibration=config_dir("calibration", "stack.yaml")),
         score=score,
