@@ -36,10 +36,16 @@ TASKS = {  # task -> what it asks, in one line
     "stack_approach": "stack two objects of different shapes, with every skill of the world (approach included) "
                       "and the evolved reach FSA",
     "stack_approach_flat": "the same without the reach FSA",
-    "stack": "stack two objects with the evolved reach FSA as a skill, and no hand-made motion",
-    "stack_flat": "the same without the reach FSA: the motion must come from an evolved net",
+    "stack": "stack two objects with the evolved move_to_grasp FSA as a skill, and no hand-made motion",
+    "stack_flat": "the same without the move_to_grasp FSA: the motion must come from an evolved net",
 }
-REUSE = (("stack", "stack_flat"), ("stack_approach", "stack_approach_flat"))  # (with the reach FSA, without it), both in TASKS
+# Seeds 1 to 10 were measured for these; stack and stack_flat, measured when stack offered the
+# reach FSA, are measured on untuned seeds only since it offers the move_to_grasp FSA.
+SEEDS_TASKS = ("grasp", "reach", "stack_approach", "stack_approach_flat")
+REUSE = (("stack_approach", "stack_approach_flat"),)  # (with the evolved FSA, without it), in SEEDS_TASKS
+# The reuse comparison on untuned seeds: (task with the evolved FSA, its result file's suffix,
+# the task without it, its suffix); the variants both files hold are compared.
+REUSE_UNTUNED = (("stack", "-budgets", "stack_flat", "-defaults"),)
 
 
 class MissingResult(Exception):
@@ -126,13 +132,18 @@ RELIABILITY = {"defaults": "the task's defaults (a stop test sure of the target,
                "strict_restarts": "`strict`, and restarts after 30 stalled generations",
                "strict_uncapped": "`strict`, and no stop on stall",
                "strict_long": "`strict_uncapped`, with a cap of 600 generations",
-               "resample_long": "`resample`, no stop on stall and a cap of 600 generations"}
+               "resample_long": "`resample`, no stop on stall and a cap of 600 generations",
+               "budget40": "the task's defaults with 40 steps per episode",
+               "budget80": "the task's defaults with 80 steps per episode",
+               "budget120": "the task's defaults with 120 steps per episode"}
 RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
                       ("-strict", ": the stop test without a margin, and more evidence", ""),
                       ("-resample", ": elites that keep their trials, 600 generations", ""),
-                      ("-defaults", ": the task's defaults, in the calibrated world", ""))
+                      ("-defaults", ": the task's defaults, in the calibrated world", ""),
+                      ("-budgets", ": the step budget", "The task's defaults with 40, 80 and 120 steps per "
+                       "episode, in the calibrated world."))
 
 
 def named(variant: str) -> str:
@@ -255,9 +266,18 @@ def budgets_section() -> list[str]:
     return lines + [""]
 
 
+def offered(task: str) -> str:
+    """The evolved FSA ``task`` offers as a skill, as a table cell; "no" for none."""
+    from fsa_evolve.runtime import PREFIX
+    from fsa_evolve.tasks import get_task
+
+    files = [name[len(PREFIX):] for name in get_task(task).library.names if name.startswith(PREFIX)]
+    return ", ".join(f"`{f}`" for f in files) or "no"
+
+
 def reuse_section() -> list[str]:
     lines = ["## Reuse", "",
-             "The same scenarios with and without the evolved reach FSA among the skills:", ""]
+             "The same scenarios with and without an evolved FSA among the skills:", ""]
     body = []
     for with_fsa, without in REUSE:
         for task in (with_fsa, without):
@@ -265,49 +285,59 @@ def reuse_section() -> list[str]:
             converged = [r["generations"] for r in rows if r["stop_reason"] == "target"]
             pooled = sum(r["symbolic_successes"] for r in rows), sum(r["symbolic_trials"] for r in rows)
             worst = min(r["symbolic_successes"] / r["symbolic_trials"] for r in rows)
-            calls = "yes" if task in (with_fsa,) else "no"
-            body.append([f"`{task}`", calls, f"{len(converged)} of {len(rows)}",
+            body.append([f"`{task}`", offered(task), f"{len(converged)} of {len(rows)}",
                          f"{statistics.median(converged):g}" if converged else "none", rate(*pooled), pct(worst)])
-    lines += table(["task", "reach FSA offered", "converge", "median generations", "pooled success", "worst seed"],
+    lines += table(["task", "evolved FSA offered", "converge", "median generations", "pooled success", "worst seed"],
                    body, [":--", ":--", "---:", "---:", ":--", "---:"])
     lines += ["", "(From the `seeds-*.json` files of the sections above: seeds 1 to 10, the tasks' own settings.)", ""]
     return lines + reuse_untuned()
 
 
+def episodes(task: str, variant: dict[str, Any]) -> list[float]:
+    """Each run's episodes of evolution (evaluations times scenarios each), in thousands."""
+    return [r["evaluations"] * trials(task, variant["settings"]) / 1000 for r in variant["rows"]]
+
+
 def reuse_untuned() -> list[str]:
-    """The reuse comparison on seeds 11 to 30, both tasks under the same variant of the reliability bench."""
+    """The reuse comparison on seeds 11 to 30: the variants both tasks' result files hold."""
     from scipy.stats import mannwhitneyu
 
-    pairs = [(a, b) for a, b in REUSE
-             if all((RESULTS / f"reliability-{t}-strict.json").is_file() for t in (a, b))]
     lines = []
-    for with_fsa, without in pairs:
-        files = {t: load(f"reliability-{t}-strict.json") for t in (with_fsa, without)}
+    for with_fsa, with_suffix, without, without_suffix in REUSE_UNTUNED:
+        names = {with_fsa: f"reliability-{with_fsa}{with_suffix}.json",
+                 without: f"reliability-{without}{without_suffix}.json"}
+        files = {t: load(name) for t, name in names.items()}
         if len({(d["target"], d["trials"], tuple(d["seeds"])) for d in files.values()}) != 1:
-            continue  # not the same seeds, target and re-tests: no comparison
+            raise MissingResult(f"{' and '.join(names.values())}: not the same seeds, target and re-tests")
         data = files[with_fsa]
-        for variant in sorted(set(data["variants"]) & set(files[without]["variants"])):
+        for variant in [v for v in data["variants"] if v in files[without]["variants"]]:
+            runs = {t: files[t]["variants"][variant] for t in files}
             lines += [f"On seeds {data['seeds'][0]} to {data['seeds'][-1]} (untuned), both under `{variant}` "
                       f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']:,} fresh "
                       "scenarios:", ""]
             body = []
-            for task in (with_fsa, without):
-                rows = files[task]["variants"][variant]["rows"]
+            for task, v in runs.items():
+                rows = v["rows"]
                 rates = sorted(r["success_rate"] for r in rows)
                 pooled = sum(r["successes"] for r in rows), sum(r["trials"] for r in rows)
-                body.append([f"`{task}`", "yes" if task == with_fsa else "no",
-                             f"{files[task]['variants'][variant]['reached']} of {len(rows)}", rate(*pooled),
+                body.append([f"`{task}`", offered(task), f"{v['reached']} of {len(rows)}", rate(*pooled),
                              pct(statistics.median(rates)), pct(rates[0]),
                              f"{statistics.median(r['generations'] for r in rows):g}",
-                             f"{sum(r['evaluations'] for r in rows) / len(rows) * trials(task, files[task]['variants'][variant]['settings']) / 1000:,.0f}"])
-            lines += table(["task", "reach FSA offered", f"seeds at {pct(data['target'], 0)} or more", "pooled success",
-                            "median", "worst seed", "generations (median)", "episodes (mean, thousands)"], body,
-                           [":--", ":--", "---:", ":--", "---:", "---:", "---:", "---:"])
-            a, b = ([r["success_rate"] for r in files[t]["variants"][variant]["rows"]] for t in (with_fsa, without))
+                             f"{statistics.mean(episodes(task, v)):,.1f}",
+                             f"{statistics.mean(r['seconds'] for r in rows):.0f}"])
+            lines += table(["task", "evolved FSA offered", f"seeds at {pct(data['target'], 0)} or more",
+                            "pooled success", "median", "worst seed", "generations (median)",
+                            "episodes (mean, thousands)", "wall s per run (mean)"], body,
+                           [":--", ":--", "---:", ":--", "---:", "---:", "---:", "---:", "---:"])
+            a, b = ([r["success_rate"] for r in v["rows"]] for v in runs.values())
             test = mannwhitneyu(a, b, alternative="two-sided")
-            lines += ["", "Seed by seed, success with the reach FSA against without it: Mann-Whitney U (of the runs "
-                      f"with it) = {test.statistic:g}, two-sided p = {test.pvalue:.2g} ({len(a)} and {len(b)} runs). "
-                      f"(From `reliability-{with_fsa}-strict.json` and `reliability-{without}-strict.json`.)", ""]
+            cost = mannwhitneyu(*(episodes(t, v) for t, v in runs.items()), alternative="two-sided")
+            lines += ["", f"Seed by seed, with the evolved FSA against without it: success, Mann-Whitney U (of "
+                      f"the runs with it) = {test.statistic:g}, two-sided p = {test.pvalue:.2g}; episodes of "
+                      f"evolution, U = {cost.statistic:g}, p = {cost.pvalue:.2g} ({len(a)} and {len(b)} runs). "
+                      f"(From `{names[with_fsa]}` and `{names[without]}`.)", ""]
+        if with_fsa in PAPER:
+            lines += [f"For comparison, {PAPER[with_fsa]}.", ""]
     return lines
 
 
@@ -667,7 +697,7 @@ def results_md() -> str:
              "(`config/<task>.yaml`), each best FSA then re-tested on fresh scenarios from a random stream "
              "that evolution never draws from (`fsa-evolve report`, seed 1). Runs went two at a time on the two cores, beside other work, so "
              "the wall times are those of a busy machine.", ""]
-    for task in TASKS:
+    for task in SEEDS_TASKS:
         lines += seeds_section(task)
     lines += (reliability_section() + budgets_section() + reuse_section() + calibration_section() + shipped_section() + worlds_section() + odds_section() + ros_section()
               + swarm_section() + upload_section())

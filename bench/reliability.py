@@ -23,7 +23,8 @@ rate the run must reach):
 - ``strict_long``: ``strict_uncapped``, with a cap of 600 generations instead of the task's;
 - ``resample_long``: ``resample``, no stop on stall and a cap of 600 generations;
 - ``trials20_restarts``, ``trials20_uncapped``: ``trials20``, and restarts or no stop on stall;
-- ``budget80``, ``budget120``: the task's settings with a step budget of 80 or 120 per episode.
+- ``budget40``, ``budget80``, ``budget120``: the task's settings with a step budget of 40, 80
+  or 120 per episode.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
 (``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
@@ -66,6 +67,7 @@ VARIANTS = {
                       "generations": 600},
     "trials20_restarts": {"target_success": None, "target_margin": 0.0, "trials": 20, "restart_after": 30},
     "trials20_uncapped": {"target_success": None, "target_margin": 0.0, "trials": 20, "stall_generations": None},
+    "budget40": {"budget": 40},
     "budget80": {"budget": 80},
     "budget120": {"budget": 120},
 }

@@ -7,7 +7,7 @@ elitism: 2
 selection: tournament
 tournament_size: 3
 trials: 20                  # the task's own; shared default 10
-budget: 40                  # the task's own; shared default 30
+budget: 80                  # the task's own; shared default 30
 initial_states: 12
 max_states: 40
 mutation: pipeline

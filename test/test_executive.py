@@ -346,15 +346,15 @@ def test_after_a_skill_server_is_replaced_the_next_run_succeeds(tmp_path: Path) 
     assert again["outcome"] == "succeeded" and again["goals"] == again["steps"], again
 
 
-def test_the_stack_fsa_runs_its_reach_fsa_inside_the_executive(tmp_path: Path) -> None:
+def test_the_stack_fsa_runs_its_move_to_grasp_fsa_inside_the_executive(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=stack", "_seed:=4"), \
             node(env, "executive.py"):
         seen = check(env, "run", str(STACK))
     assert seen["finished"] and seen["outcome"] in ("succeeded", "failed", "timeout"), seen
-    assert any(step.startswith("fsa_reach_") for step in seen["trace"])
+    assert any(step.startswith("fsa_move_to_grasp_") for step in seen["trace"])
 
 
-def test_an_fsa_running_stack_yaml_which_runs_reach_yaml_takes_the_offline_runtime_steps(tmp_path: Path) -> None:
+def test_an_fsa_running_stack_yaml_which_runs_move_to_grasp_yaml_takes_the_offline_runtime_steps(tmp_path: Path) -> None:
     """Three levels of FSAs: on the executive against symbolic skill servers, every step at every
     depth (published on ~transitions) is the step the offline runtime takes on the same world."""
     from fsa_evolve.streams import make_rng

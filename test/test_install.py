@@ -100,7 +100,7 @@ def _param(uri: str, name: str):
 
 
 def test_the_stack_skill_server_and_the_bridge_run_from_the_install_space(workspace: Path, tmp_path: Path) -> None:
-    """The stack task's server reads the shipped reach FSA from share/; the bridge relays a
+    """The stack task's server reads the shipped move_to_grasp FSA from share/; the bridge relays a
     simulated base station's robots."""
     tty = tmp_path / "station"
     with roscore(tmp_path / "ros") as env, SimulatedStation(tty, {1: encode(read_phenome(str(DEFAULT_START)))},

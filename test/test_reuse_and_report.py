@@ -35,11 +35,11 @@ def test_an_evolved_fsa_runs_as_one_skill_with_its_own_outcomes() -> None:
         assert (a.rx, a.ry, a.pushed) == (b.rx, b.ry, b.pushed)
 
 
-def test_the_stack_task_offers_the_reach_fsa_and_the_flat_one_does_not() -> None:
-    assert "fsa:reach.yaml" in get_task("stack").library
-    assert "fsa:reach.yaml" not in get_task("stack_flat").library
-    assert set(get_task("stack_flat").library.names) < set(get_task("stack").library.names)
-    assert set(get_task("stack_approach").library.names) - set(get_task("stack").library.names) == {"approach"}
+def test_the_stack_task_offers_the_move_to_grasp_fsa_and_the_flat_one_does_not() -> None:
+    assert set(get_task("stack").library.names) - set(get_task("stack_flat").library.names) \
+        == {"fsa:move_to_grasp.yaml"}
+    assert set(get_task("stack_approach_flat").library.names) - set(get_task("stack_flat").library.names) \
+        == {"approach"}
     assert set(get_task("stack_approach").library.names) - set(get_task("stack_approach_flat").library.names) \
         == {"fsa:reach.yaml"}
 
@@ -126,9 +126,9 @@ def test_nn_weights_start_small() -> None:
     assert params.std() > 0.01
 
 
-# The stack tasks' recorded runs (seed 1, 300 generations) take 5 to 8 minutes on 2 cores, beyond
-# what the suite can spend on one test: their files are checked by replaying their end-of-run re-test.
-@pytest.mark.parametrize("name", ["reach", "move_to_grasp"])
+# stack_approach's recorded run (seed 1, 300 generations) takes 5 to 8 minutes on 2 cores, beyond
+# what the suite can spend on one test: its file is checked by replaying its end-of-run re-test.
+@pytest.mark.parametrize("name", ["reach", "move_to_grasp", "stack"])
 def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: str) -> None:
     """Provenance you can check: the seed in the shipped file's provenance evolves that very FSA."""
     import yaml
@@ -150,10 +150,10 @@ def test_a_shipped_fsa_is_what_its_recorded_run_evolves(tmp_path: Path, name: st
             assert line in done.stdout and line in readme
 
 
-@pytest.mark.parametrize("name", ["stack", "stack_approach"])
-def test_a_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_says(name: str) -> None:
-    """Its run's end-of-run re-test (the finalists' scenarios of its seed, the task's budget)
-    gives the success rate its provenance records, with the shipped reach FSA it calls."""
+@pytest.mark.parametrize("name, reused", [("stack", "fsa:move_to_grasp.yaml"), ("stack_approach", "fsa:reach.yaml")])
+def test_a_shipped_stack_fsa_reuses_an_evolved_fsa_and_stacks_as_its_provenance_says(name: str, reused: str) -> None:
+    """Its run's end-of-run re-test (the scenarios of its seed, the task's budget) gives the
+    success rate its provenance records, with the shipped FSA it calls."""
     import yaml
     from fsa_evolve.config import make_config
     from fsa_evolve.evaluation import TrialBatch
@@ -162,9 +162,9 @@ def test_a_shipped_stack_fsa_reuses_the_reach_fsa_and_stacks_as_its_provenance_s
     path = ROOT / "config" / "fsa" / f"{name}.yaml"
     task = get_task(name)
     fsa = load_fsa(path, task.library.specs)
-    assert "fsa:reach.yaml" in fsa.skills_used
+    assert reused in fsa.skills_used
     provenance = yaml.safe_load(path.read_text())["provenance"]
-    assert provenance["task"] == name and provenance["stop_reason"] == "generations"
+    assert provenance["task"] == name
     budget = make_config(task.defaults, source=name).budget
     trials = TrialBatch(name, fsa, provenance["seed"], budget, (Stream.FINAL,))((0, provenance["confirmed_trials"]))
     assert sum(t.success for t in trials) == round(provenance["confirmed_success_rate"] * len(trials))

@@ -31,7 +31,7 @@ def fsa_file(path: Path, skill: str, *, task: str = "stack", transitions: str = 
 
 
 def nested_top(tmp_path: Path) -> Path:
-    """An FSA whose one state runs the shipped stack.yaml, which runs reach.yaml: three levels."""
+    """An FSA whose one state runs the shipped stack.yaml, which runs move_to_grasp.yaml: three levels."""
     return fsa_file(tmp_path / "top.yaml", "fsa:stack.yaml")
 
 
@@ -53,7 +53,7 @@ def test_an_fsa_state_runs_an_fsa_that_runs_an_fsa(tmp_path: Path) -> None:
         outcomes.add(outcome)
         depths |= {where.count("/") for where, _, _ in steps}
         assert steps[-1][0] == "run" and steps[-1][2] == outcome  # the top step ends the run
-    assert depths == {0, 1, 2}  # top, stack.yaml and reach.yaml inside it
+    assert depths == {0, 1, 2}  # top, stack.yaml and move_to_grasp.yaml inside it
     assert "succeeded" in outcomes
 
 

@@ -79,12 +79,14 @@ def _gap(world: SymbolicWorld, name: str) -> float:
 # What differs from fsa_evolve.config's defaults. 20 scenarios per evaluation: with 10, an FSA
 # that fails one stack in ten often scored a clean 0 and the GA latched on to such luck (10
 # seeds: 82-96 % on 200 scenarios); 20 halves that noise. A run ends only when its stop test
-# is sure of 95 %.
-DEFAULTS = {"trials": 20, "budget": 40, "target_fitness": 0.03, "target_success": 0.95}
-# With approach, 4-state loops stack 95 to 99 % and the GA finds them within tens of
-# generations; 0.015 asks for at most one failure in 100 scenarios before the stop test, and
+# is sure of 95 %. 80 steps fit two pick-and-places with retries: with 40, a place that fails
+# twice runs out of steps (19 of 20 untuned seeds at 95 %); 80 gives 20 of 20, 120 no more
+# at 1.6 times the cost (docs/results.md).
+DEFAULTS = {"trials": 20, "budget": 80, "target_fitness": 0.03, "target_success": 0.95}
+# With approach, 4-state loops stack 95 to 99 % in 40 steps and the GA finds them within tens
+# of generations; 0.015 asks for at most one failure in 100 scenarios before the stop test, and
 # the stop test for 98 % (docs/results.md measures these settings on untuned seeds).
-APPROACH_DEFAULTS = {**DEFAULTS, "target_fitness": 0.015, "target_success": 0.98}
+APPROACH_DEFAULTS = {**DEFAULTS, "budget": 40, "target_fitness": 0.015, "target_success": 0.98}
 
 
 def make_task(reuse: bool = True, approach: bool = False) -> Task:
