@@ -39,10 +39,7 @@ TASKS = {  # task -> what it asks, in one line
     "stack": "stack two objects with the evolved move_to_grasp FSA as a skill, and no hand-made motion",
     "stack_flat": "the same without the move_to_grasp FSA: the motion must come from an evolved net",
 }
-# Seeds 1 to 10 were measured for these; stack and stack_flat, measured when stack offered the
-# reach FSA, are measured on untuned seeds only since it offers the move_to_grasp FSA.
-SEEDS_TASKS = ("grasp", "reach", "stack_approach", "stack_approach_flat")
-REUSE = (("stack_approach", "stack_approach_flat"),)  # (with the evolved FSA, without it), in SEEDS_TASKS
+SEEDS_TASKS = ("grasp", "reach")  # the tasks measured on seeds 1 to 10; the others on untuned seeds only
 # The reuse comparison on untuned seeds: (task with the evolved FSA, its result file's suffix,
 # the task without it, its suffix); the variants both files hold are compared.
 REUSE_UNTUNED = (("stack", "-budgets", "stack_flat", "-defaults"),)
@@ -136,14 +133,17 @@ RELIABILITY = {"defaults": "the task's defaults (a stop test sure of the target,
                "budget40": "the task's defaults with 40 steps per episode",
                "budget80": "the task's defaults with 80 steps per episode",
                "budget120": "the task's defaults with 120 steps per episode"}
-RELIABILITY_TASKS = ("reach", "stack_approach", "stack", "stack_flat")
+RELIABILITY_TASKS = ("reach", "move_to_grasp", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
                       ("-strict", ": the stop test without a margin, and more evidence", ""),
                       ("-resample", ": elites that keep their trials, 600 generations", ""),
                       ("-defaults", ": the task's defaults, in the calibrated world", ""),
-                      ("-budgets", ": the step budget", "The task's defaults with 40, 80 and 120 steps per "
-                       "episode, in the calibrated world."))
+                      ("-budgets", ": the step budget, in the calibrated world", "The budget of the task's "
+                       "defaults was chosen on these seeds."),
+                      ("-budget80", ": the task's defaults (80 steps), in the calibrated world", ""),
+                      ("-heldout", ": the task's defaults on seeds not used to choose them", "Seeds 31 to 50: "
+                       "the budget was chosen on 11 to 30."))
 
 
 def named(variant: str) -> str:
@@ -152,12 +152,18 @@ def named(variant: str) -> str:
     return "earlier_defaults" if variant == "today" else variant
 
 
-def trials(task: str, settings: dict) -> int:
-    """Scenarios per evaluation in a variant of ``task``."""
-    from fsa_evolve.config import make_config
-    from fsa_evolve.tasks import get_task
+def trials(task: str, variant: dict[str, Any], data: dict[str, Any]) -> int:
+    """Scenarios per evaluation in a variant of ``task``: the settings its runs recorded; in a
+    file older than that record, the variant's own, else the task's defaults at the file's commit."""
+    import yaml
 
-    return settings.get("trials") or make_config(get_task(task).defaults, source=task).trials
+    if "config" in variant:
+        return variant["config"]["trials"]
+    if "trials" in variant["settings"]:
+        return variant["settings"]["trials"]
+    then = subprocess.run(["git", "show", f"{data['commit'].split('+')[0]}:config/{task}.yaml"], cwd=ROOT,
+                          capture_output=True, text=True, check=True).stdout
+    return yaml.safe_load(then)["trials"]
 
 
 def reliability_section() -> list[str]:
@@ -189,7 +195,7 @@ def reliability_section() -> list[str]:
             body.append([f"{named(key)}: {RELIABILITY.get(named(key), key)}", f"{v['reached']} of {len(rows)}",
                          pct(statistics.median(rates)), pct(rates[0]),
                          f"{statistics.median(r['generations'] for r in rows):g}",
-                         f"{sum(r['evaluations'] for r in rows) / len(rows) * trials(task, v['settings']) / 1000:,.0f}",
+                         f"{statistics.mean(episodes(task, v, data)):,.0f}",
                          f"{sum(r['seconds'] for r in rows) / len(rows):.0f}", f"{len(stopped)} of {len(rows)}",
                          pct(min(stopped)) if stopped else ""])
         lines += table(["variant", f"seeds at {pct(target, 0)} or more", "median success", "worst seed",
@@ -276,31 +282,17 @@ def offered(task: str) -> str:
 
 
 def reuse_section() -> list[str]:
-    lines = ["## Reuse", "",
-             "The same scenarios with and without an evolved FSA among the skills:", ""]
-    body = []
-    for with_fsa, without in REUSE:
-        for task in (with_fsa, without):
-            rows = load(f"seeds-{task}.json")["rows"]
-            converged = [r["generations"] for r in rows if r["stop_reason"] == "target"]
-            pooled = sum(r["symbolic_successes"] for r in rows), sum(r["symbolic_trials"] for r in rows)
-            worst = min(r["symbolic_successes"] / r["symbolic_trials"] for r in rows)
-            body.append([f"`{task}`", offered(task), f"{len(converged)} of {len(rows)}",
-                         f"{statistics.median(converged):g}" if converged else "none", rate(*pooled), pct(worst)])
-    lines += table(["task", "evolved FSA offered", "converge", "median generations", "pooled success", "worst seed"],
-                   body, [":--", ":--", "---:", "---:", ":--", "---:"])
-    lines += ["", "(From the `seeds-*.json` files of the sections above: seeds 1 to 10, the tasks' own settings.)", ""]
-    return lines + reuse_untuned()
+    return ["## Reuse", ""] + reuse_untuned()
 
 
-def episodes(task: str, variant: dict[str, Any]) -> list[float]:
+def episodes(task: str, variant: dict[str, Any], data: dict[str, Any]) -> list[float]:
     """Each run's episodes of evolution (evaluations times scenarios each), in thousands."""
-    return [r["evaluations"] * trials(task, variant["settings"]) / 1000 for r in variant["rows"]]
+    return [r["evaluations"] * trials(task, variant, data) / 1000 for r in variant["rows"]]
 
 
 def reuse_untuned() -> list[str]:
     """The reuse comparison on seeds 11 to 30: the variants both tasks' result files hold."""
-    from scipy.stats import mannwhitneyu
+    from scipy.stats import fisher_exact, mannwhitneyu
 
     lines = []
     for with_fsa, with_suffix, without, without_suffix in REUSE_UNTUNED:
@@ -310,7 +302,10 @@ def reuse_untuned() -> list[str]:
         if len({(d["target"], d["trials"], tuple(d["seeds"])) for d in files.values()}) != 1:
             raise MissingResult(f"{' and '.join(names.values())}: not the same seeds, target and re-tests")
         data = files[with_fsa]
-        for variant in [v for v in data["variants"] if v in files[without]["variants"]]:
+        common = [v for v in data["variants"] if v in files[without]["variants"]]
+        if not common:
+            raise MissingResult(f"{' and '.join(names.values())}: no variant in common to compare")
+        for variant in common:
             runs = {t: files[t]["variants"][variant] for t in files}
             lines += [f"On seeds {data['seeds'][0]} to {data['seeds'][-1]} (untuned), both under `{variant}` "
                       f"({RELIABILITY.get(variant, variant)}), each best FSA re-tested on {data['trials']:,} fresh "
@@ -323,7 +318,7 @@ def reuse_untuned() -> list[str]:
                 body.append([f"`{task}`", offered(task), f"{v['reached']} of {len(rows)}", rate(*pooled),
                              pct(statistics.median(rates)), pct(rates[0]),
                              f"{statistics.median(r['generations'] for r in rows):g}",
-                             f"{statistics.mean(episodes(task, v)):,.1f}",
+                             f"{statistics.mean(episodes(task, v, files[task])):,.1f}",
                              f"{statistics.mean(r['seconds'] for r in rows):.0f}"])
             lines += table(["task", "evolved FSA offered", f"seeds at {pct(data['target'], 0)} or more",
                             "pooled success", "median", "worst seed", "generations (median)",
@@ -331,10 +326,13 @@ def reuse_untuned() -> list[str]:
                            [":--", ":--", "---:", ":--", "---:", "---:", "---:", "---:", "---:"])
             a, b = ([r["success_rate"] for r in v["rows"]] for v in runs.values())
             test = mannwhitneyu(a, b, alternative="two-sided")
-            cost = mannwhitneyu(*(episodes(t, v) for t, v in runs.items()), alternative="two-sided")
-            lines += ["", f"Seed by seed, with the evolved FSA against without it: success, Mann-Whitney U (of "
-                      f"the runs with it) = {test.statistic:g}, two-sided p = {test.pvalue:.2g}; episodes of "
-                      f"evolution, U = {cost.statistic:g}, p = {cost.pvalue:.2g} ({len(a)} and {len(b)} runs). "
+            cost = mannwhitneyu(*(episodes(t, v, files[t]) for t, v in runs.items()), alternative="two-sided")
+            reached = [[v["reached"], len(v["rows"]) - v["reached"]] for v in runs.values()]
+            seeds = fisher_exact(reached, alternative="two-sided")
+            lines += ["", f"With the evolved FSA against without it: seeds at the target, Fisher's exact test, "
+                      f"two-sided p = {seeds.pvalue:.2g}; success seed by seed, Mann-Whitney U (of the runs with "
+                      f"it) = {test.statistic:g}, two-sided p = {test.pvalue:.2g}; episodes of evolution, U = "
+                      f"{cost.statistic:g}, p = {cost.pvalue:.2g} ({len(a)} and {len(b)} runs). "
                       f"(From `{names[with_fsa]}` and `{names[without]}`.)", ""]
         if with_fsa in PAPER:
             lines += [f"For comparison, {PAPER[with_fsa]}.", ""]
@@ -707,6 +705,51 @@ def results_md() -> str:
 # --- performance.md -----------------------------------------------------------------------------
 
 
+# The cost of one run, before and after the task defaults and stack's reuse of move_to_grasp:
+# (task, what ran, result file, the commit to read it at when retired since (else None), variant).
+COST = (("reach", "before: the defaults of then", "reliability-reach.json", None, "today"),
+        ("reach", "the task's defaults", "reliability-reach-defaults.json", None, "defaults"),
+        ("move_to_grasp", "the task's defaults", "reliability-move_to_grasp-defaults.json", None, "defaults"),
+        ("stack_approach", "before: the defaults of then", "reliability-stack_approach.json", None, "today"),
+        ("stack_approach", "the task's defaults", "reliability-stack_approach-defaults.json", None, "defaults"),
+        ("stack", "before: the defaults of then, the reach FSA offered, 40 steps", "reliability-stack.json",
+         "3f10bba", "today"),
+        ("stack", "the task's defaults: the move_to_grasp FSA offered, 80 steps", "reliability-stack-budgets.json",
+         None, "budget80"),
+        ("stack_flat", "`strict_long`, 40 steps", "reliability-stack_flat-strict.json", None, "strict_long"),
+        ("stack_flat", "the task's defaults (80 steps)", "reliability-stack_flat-budget80.json", None, "budget80"))
+
+
+def load_at(commit: str, name: str) -> dict[str, Any]:
+    """A result file as it was at ``commit`` (one retired since)."""
+    shown = subprocess.run(["git", "show", f"{commit}:bench/results/{name}"], cwd=ROOT, capture_output=True, text=True)
+    if shown.returncode:
+        raise MissingResult(f"bench/results/{name} at {commit}: not in this clone's history")
+    return json.loads(shown.stdout)
+
+
+def cost_section() -> list[str]:
+    lines = ["## The cost of evolution", "",
+             "One run of `fsa-evolve evolve --task T --seed S`, seeds 11 to 30 (`python bench/reliability.py T`), "
+             "before and after the task defaults of today; an episode is one scenario of one evaluation "
+             "(stop tests not counted). Runs went two at a time.", ""]
+    body, cited = [], []
+    for task, what, name, commit, key in COST:
+        data = load_at(commit, name) if commit else load(name)
+        v = data["variants"][key]
+        rows = v["rows"]
+        body.append([f"`{task}`", what, f"{v['reached']} of {len(rows)} at {pct(data['target'], 0)}",
+                     f"{statistics.median(r['generations'] for r in rows):g}",
+                     f"{statistics.mean(episodes(task, v, data)):,.0f}",
+                     f"{statistics.mean(r['seconds'] for r in rows):.0f}", f"`{name}`" + (f" at {commit}" if commit else "")])
+        cited.append(source(name, data) + (f" (As of {commit}; retired since, when `stack` stopped offering the reach "
+                                           "FSA.)" if commit else ""))
+    lines += table(["task", "settings", "seeds at the target", "generations (median)", "episodes per run (mean, "
+                    "thousands)", "wall s per run (mean)", "from"], body,
+                   [":--", ":--", "---:", "---:", "---:", "---:", ":--"])
+    return lines + [""] + [line for c in dict.fromkeys(cited) for line in (c, "")]
+
+
 def performance_md() -> str:
     lines = ["# Performance", "",
              "Generated by `python bench/make_results.py` from the result files in `bench/results/`; do not "
@@ -719,8 +762,10 @@ def performance_md() -> str:
              f"{i['mean_steps']:.1f}"],
             ["random FSAs", f"{i['random_fsa_steps_per_s']:,.0f} steps/s",
              f"{i['random_fsa_episodes_per_s']:,.0f} episodes/s", f"{i['random_fsa_mean_steps']:.1f}"]]
-    body += [[f"shipped `{r['task']}` FSA", f"{r['us_per_step']:.1f} µs/step", f"{r['episodes_per_s']:,.0f} episodes/s",
-              f"{r['mean_steps']:.1f}"] for r in engine["shipped"]]
+    for r in engine["shipped"]:
+        then = replaced_at({"commit": engine["commit"], "fsa": f"config/fsa/{r['task']}.yaml"})
+        body.append([f"shipped `{r['task']}` FSA" + (f" (as at {then}, replaced since)" if then else ""),
+                     f"{r['us_per_step']:.1f} µs/step", f"{r['episodes_per_s']:,.0f} episodes/s", f"{r['mean_steps']:.1f}"])
     lines += table(["interpreter", "speed", "episodes", "steps per episode"], body, [":--", "---:", "---:", "---:"])
     lines += ["", "The whole GA on `grasp` (population 100, breeding, evaluation and selection included):", ""]
     body = [[str(r["trials"]), str(r["workers"]), f"{r['evaluations_per_s']:,.0f}", f"{r['episodes_per_s']:,.0f}",
@@ -753,6 +798,7 @@ def performance_md() -> str:
     lines += ["", f"Parallel capacity of the machine for this workload: {c['capacity']:.2f} cores of 2 (a batch "
                   f"alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s).", "",
               source("engine.json", engine), ""]
+    lines += cost_section()
     drake = load("drake.json")
     lines += ["## Drake", "", "`python bench/bench_drake.py`: IK queries (collision-free, 2 mm, approach within "
               "0.2 rad, nominal pose and 12 restarts) at random points over the map's grid; simulations with "
@@ -765,7 +811,8 @@ def performance_md() -> str:
                      f"{r['runs']} {verb}"])
     lines += table(["measure", "figure", "outcome"], body, [":--", ":--", ":--"])
     odds = load("drake_odds.json")
-    lines += ["", "Validation wall time (2 workers), from the Drake validations of the shipped FSAs:", ""]
+    lines += ["", f"Validation wall time (2 workers), from the episodic Drake validations of the FSAs shipped at "
+              f"{odds['commit'][:7]}:", ""]
     body = [[f"`{r['fsa']}`", r["odds"], str(r["trials"]), f"{r['wall_seconds']:.0f}",
              f"{r['wall_seconds'] / r['trials']:.2f}"] for r in odds["rows"]]
     lines += table(["FSA", "odds", "scenarios", "wall s", "s per scenario"], body,

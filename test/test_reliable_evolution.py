@@ -330,17 +330,20 @@ def test_the_task_defaults_are_the_settings_measured_on_untuned_seeds():
     """The README's share of untuned seeds that reach the target is the one measured with the
     task's defaults as they are (every setting the runs recorded)."""
     readme = " ".join((ROOT / "README.md").read_text().split())
-    for task, said in MEASURED_DEFAULTS.items():
-        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{task}-defaults.json").read_text())
-        variant = measured["variants"]["defaults"]
+    for task, (name, key, said) in MEASURED_DEFAULTS.items():
+        measured = json.loads((ROOT / "bench" / "results" / f"reliability-{name}.json").read_text())
+        variant = measured["variants"][key]
         assert variant["config"] == make_config(get_task(task).defaults, source=task).to_dict(), task
         assert measured["target"] == variant["config"]["target_success"]
         assert said.format(reached=variant["reached"], seeds=len(variant["rows"])) in readme, task
 
 
-MEASURED_DEFAULTS = {
-    "reach": "with them {reached} of {seeds} untuned seeds evolved `reach` FSAs that succeed 95 %",
-    "stack_approach": "`stack_approach`: {reached} of {seeds} at 98 %",
+MEASURED_DEFAULTS = {  # task: (its result file's name, the variant that ran with today's defaults, the README)
+    "reach": ("reach-defaults", "defaults",
+              "with them {reached} of {seeds} untuned seeds evolved `reach` FSAs that succeed 95 %"),
+    "stack_approach": ("stack_approach-defaults", "defaults", "`stack_approach`: {reached} of {seeds} at 98 %"),
+    "stack": ("stack-budgets", "budget80", "`stack`, reusing the move_to_grasp FSA: {reached} of {seeds} at 95 %"),
+    "stack_flat": ("stack_flat-budget80", "budget80", "`stack_flat`, without it: {reached} of {seeds}"),
 }
 
 
