@@ -9,6 +9,7 @@ checkpoint intact.
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib.util
 import json
 import os
@@ -17,22 +18,21 @@ import sys
 import threading
 import time
 from pathlib import Path
-from typing import NoReturn, Sequence
+from typing import TYPE_CHECKING, NoReturn, Sequence
 
-from fsa_evolve import __version__, rundir
-from fsa_evolve.atomic import write_atomic
-from fsa_evolve.checkpoint import load_checkpoint
-from fsa_evolve.config import EvolutionConfig, load_config_file, make_config
-from fsa_evolve.draw import describe_params, render, to_dot
-from fsa_evolve.engine import Engine
+from fsa_evolve import __version__
 from fsa_evolve.errors import FsaEvolveError, InputError
-from fsa_evolve.evaluation import evaluate_fsa
-from fsa_evolve.executors import make_executor, parse_workers
-from fsa_evolve.fsa_io import read_fsa_document
-from fsa_evolve.runtime import Plan, load_plan
-from fsa_evolve.skills import ParamSpec, SkillSpec
 from fsa_evolve.swarm import cli as swarm_cli
-from fsa_evolve.tasks import DEFAULT_TASK, Task, file_task, get_task, task_names
+from fsa_evolve.tasks import DEFAULT_TASK
+
+if TYPE_CHECKING:
+    from fsa_evolve.config import EvolutionConfig
+    from fsa_evolve.runtime import Plan
+    from fsa_evolve.skills import SkillSpec
+    from fsa_evolve.tasks import Task
+
+# A command imports what it runs when it runs (the GA, Drake, ROS, plots, the swarm's kernels),
+# so that --help and the light commands start at once.
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -70,6 +70,8 @@ def _positive_float(text: str) -> float:
 
 
 def _workers(text: str) -> int | str:
+    from fsa_evolve.executors import parse_workers
+    
     try:
         return parse_workers(text)
     except ValueError as exc:
@@ -209,8 +211,24 @@ def _interrupt(signum: int, frame: object) -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command line ``argv`` (default ``sys.argv[1:]``, and then this process is the command's
+    own: it ends without collecting the objects the command made)."""
+    try:
+        return _run(sys.argv[1:] if argv is None else argv)
+    finally:
+        if argv is None:
+            _ending()
+
+
+def _ending() -> None:
+    # At exit the interpreter collects every tracked object, several times over: after an
+    # evolution, hundreds of thousands of them, most of a second. Frozen, the collector skips them.
+    gc.freeze()
+
+
+def _run(argv: Sequence[str]) -> int:
     _guard_main_script()
-    args = build_parser().parse_args(_strip_ros_args(sys.argv[1:] if argv is None else argv))
+    args = build_parser().parse_args(_strip_ros_args(argv))
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _interrupt)  # a kill stops a run as Ctrl-C does: checkpoint kept, workers gone
     try:
@@ -232,23 +250,37 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def evolve_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve evolve.py ARGS`` is ``fsa-evolve evolve ARGS``."""
-    return main(["evolve", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return _run(["evolve", *(sys.argv[1:] if argv is None else argv)])
+    finally:
+        if argv is None:
+            _ending()
 
 
 def report_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve report.py ARGS`` is ``fsa-evolve report ARGS``."""
-    return main(["report", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return _run(["report", *(sys.argv[1:] if argv is None else argv)])
+    finally:
+        if argv is None:
+            _ending()
 
 
 def validate_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve validate.py ARGS`` is ``fsa-evolve validate ARGS``."""
-    return main(["validate", *(sys.argv[1:] if argv is None else argv)])
+    try:
+        return _run(["validate", *(sys.argv[1:] if argv is None else argv)])
+    finally:
+        if argv is None:
+            _ending()
 
 
 # --- evolve -----------------------------------------------------------------------------------
 
 
 def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
+    from fsa_evolve.config import load_config_file, make_config
+    
     config = make_config(task.defaults, source=f"task '{task.name}' defaults")
     if args.config:
         config = load_config_file(args.config, base=config)
@@ -260,6 +292,12 @@ def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
 
 
 def cmd_evolve(args: argparse.Namespace) -> int:
+    from fsa_evolve import rundir
+    from fsa_evolve.checkpoint import load_checkpoint
+    from fsa_evolve.engine import Engine
+    from fsa_evolve.executors import make_executor
+    from fsa_evolve.tasks import get_task
+    
     task = get_task(args.task)
     config = resolve_config(task, args)
     if args.resume and not args.out:
@@ -317,18 +355,27 @@ def cmd_evolve(args: argparse.Namespace) -> int:
 
 
 def _plan(document: dict, path: str, specs: dict[str, SkillSpec]) -> Plan:
+    from fsa_evolve.runtime import load_plan
+    
     return load_plan(document, specs, source=path, base=Path(path).resolve().parent)
 
 
 def _load(path: str, task_name: str | None) -> tuple[Task, Plan]:
     """The file's task and plan: its FSA checked against every skill of the task's world, with
     the files its ``fsa:`` states run."""
+    from fsa_evolve.fsa_io import read_fsa_document
+    from fsa_evolve.tasks import file_task
+    
     document = read_fsa_document(path)
     task = file_task(document, path, task_name)
     return task, _plan(document, path, task.all_skills.specs)
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
+    from fsa_evolve.config import make_config
+    from fsa_evolve.evaluation import evaluate_fsa
+    from fsa_evolve.executors import make_executor
+    
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
@@ -350,6 +397,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def _declared_specs(document: dict) -> dict[str, SkillSpec]:
     """The skills as an FSA file itself shows them (the outcomes its states bind, as many
     parameters in [0, 1] as they hold), for drawing a file whose task is not at hand."""
+    from fsa_evolve.skills import ParamSpec, SkillSpec
+    
     specs: dict[str, SkillSpec] = {}
     states = document.get("states")
     for body in (states.values() if isinstance(states, dict) else ()):
@@ -367,6 +416,10 @@ def _declared_specs(document: dict) -> dict[str, SkillSpec]:
 
 
 def cmd_show(args: argparse.Namespace) -> int:
+    from fsa_evolve.draw import describe_params, render, to_dot
+    from fsa_evolve.fsa_io import read_fsa_document
+    from fsa_evolve.tasks import file_task
+    
     document = read_fsa_document(args.fsa)
     try:
         task = file_task(document, args.fsa, args.task)
@@ -398,6 +451,8 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 
 def cmd_tasks(args: argparse.Namespace) -> int:
+    from fsa_evolve.tasks import get_task, task_names
+    
     for name in task_names():
         task = get_task(name)
         print(f"{name}: {task.description}")
@@ -415,6 +470,8 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 
 def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) -> int:
+    from fsa_evolve.executors import make_executor
+    
     if args.record:
         raise InputError("--record", "not with --backend ros (record the Drake backend's trials)")
     if not isinstance(args.workers, int) or args.scheduler:
@@ -468,6 +525,8 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
 
 
 def cmd_reachability(args: argparse.Namespace) -> int:
+    from fsa_evolve.executors import make_executor
+    
     if not 0.005 <= args.step <= 0.5:
         raise InputError("--step", f"{args.step} m is outside 0.005 .. 0.5")
     if not args.out.endswith(".npz"):
@@ -504,6 +563,10 @@ def cmd_reachability(args: argparse.Namespace) -> int:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    from fsa_evolve.atomic import write_atomic
+    from fsa_evolve.config import make_config
+    from fsa_evolve.executors import make_executor
+    
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
     from fsa_evolve.drake.validate import factory, validate
@@ -578,6 +641,10 @@ def _writable(flag: str, path: str | Path) -> None:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
+    from fsa_evolve.atomic import write_atomic
+    from fsa_evolve.executors import make_executor
+    from fsa_evolve.tasks import get_task
+    
     import dataclasses
     import platform
     import shlex
@@ -650,6 +717,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
+    from fsa_evolve import rundir
+    from fsa_evolve.executors import make_executor
+    
     from fsa_evolve.analysis import make_report
 
     validate = None

@@ -31,7 +31,6 @@ from fsa_evolve.streams import Stream, make_rng, seed_sequence
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
 from fsa_evolve.swarm.automaton import FALSE, CompiledAutomaton, Instruction, MooreAutomaton, compile_automaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
-from fsa_evolve.swarm.kernels import meetings
 from fsa_evolve.swarm.phenome import compiled_phenome, decode_cached, encode
 
 RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitness timer": 2,
@@ -386,6 +385,8 @@ class Swarm:
 
     def _meet(self, t: float) -> None:
         """Robots newly in range open a link: the fitter sends its phenome to the other."""
+        from fsa_evolve.swarm.kernels import meetings  # numba, loaded by the first meeting
+
         config, arena = self.config, self.arena
         a, b, crowd = meetings(arena.x, arena.y, *arena.close, *config.comm_range, self.partner)
         if not len(a):
