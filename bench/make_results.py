@@ -42,7 +42,7 @@ TASKS = {  # task -> what it asks, in one line
 SEEDS_TASKS = ("grasp", "reach")  # the tasks measured on seeds 1 to 10; the others on untuned seeds only
 # The reuse comparison on untuned seeds: (task with the evolved FSA, its result file's suffix,
 # the task without it, its suffix); the variants both files hold are compared.
-REUSE_UNTUNED = (("stack", "-budgets", "stack_flat", "-defaults"),)
+REUSE_UNTUNED = (("stack", "-cap100", "stack_flat", "-cap100"),)
 
 
 class MissingResult(Exception):
@@ -132,7 +132,8 @@ RELIABILITY = {"defaults": "the task's defaults (a stop test sure of the target,
                "resample_long": "`resample`, no stop on stall and a cap of 600 generations",
                "budget40": "the task's defaults with 40 steps per episode",
                "budget80": "the task's defaults with 80 steps per episode",
-               "budget120": "the task's defaults with 120 steps per episode"}
+               "budget120": "the task's defaults with 120 steps per episode",
+               "cap100": "the task's defaults with a cap of 100 generations"}
 RELIABILITY_TASKS = ("reach", "move_to_grasp", "stack_approach", "stack", "stack_flat")
 RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice and raced no FSA from their stop "
                        "tests; the runs of the next table have neither."),
@@ -141,7 +142,7 @@ RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice
                       ("-defaults", ": the task's defaults, in the calibrated world", ""),
                       ("-budgets", ": the step budget, in the calibrated world", "The budget of the task's "
                        "defaults was chosen on these seeds."),
-                      ("-budget80", ": the task's defaults (80 steps), in the calibrated world", ""),
+                      ("-cap100", ": 100 generations, in the calibrated world", ""),
                       ("-heldout", ": the task's defaults on seeds not used to choose them", "Seeds 31 to 50: "
                        "the budget was chosen on 11 to 30."))
 
@@ -717,7 +718,9 @@ COST = (("reach", "before: the defaults of then", "reliability-reach.json", None
         ("stack", "the task's defaults: the move_to_grasp FSA offered, 80 steps", "reliability-stack-budgets.json",
          None, "budget80"),
         ("stack_flat", "`strict_long`, 40 steps", "reliability-stack_flat-strict.json", None, "strict_long"),
-        ("stack_flat", "the task's defaults (80 steps)", "reliability-stack_flat-budget80.json", None, "budget80"))
+        ("stack", "the task's defaults, a cap of 100 generations", "reliability-stack-cap100.json", None, "cap100"),
+        ("stack_flat", "the task's defaults (80 steps), a cap of 100 generations", "reliability-stack_flat-cap100.json",
+         None, "cap100"))
 
 
 def load_at(commit: str, name: str) -> dict[str, Any]:
@@ -748,6 +751,28 @@ def cost_section() -> list[str]:
                     "thousands)", "wall s per run (mean)", "from"], body,
                    [":--", ":--", "---:", "---:", "---:", "---:", ":--"])
     return lines + [""] + [line for c in dict.fromkeys(cited) for line in (c, "")]
+
+
+def startup_section() -> list[str]:
+    data = load("startup.json")
+    lines = ["## Start-up and exit", "",
+             f"`python bench/bench_startup.py`: whole commands, from the process's start to its end (median of "
+             f"{data['repeats']}, the commands interleaved); `python -c pass` is the interpreter alone, the floor "
+             "on this machine (its start-up includes every `.pth` file of the environment). A light command "
+             "imports neither numba, Drake, ROS, matplotlib, networkx nor Dask (a test checks); a command loads "
+             "each when it uses it.", ""]
+    body = [[f"`{r['command']}`", f"{r['median_s'] * 1000:.0f}", f"{r['min_s'] * 1000:.0f} to "
+             f"{r['max_s'] * 1000:.0f}"] for r in data["commands"]]
+    lines += table(["command", "ms (median)", "range, ms"], body, [":--", "---:", "---:"])
+    e = data["evolve"]
+    exits = [r["exit_s"] for r in e["runs"]]
+    lines += ["", f"The exit of `{' '.join(e['argv'])}` (the original Graph-Evolve's run shape), from its last "
+              f"line of output to the end of its process: median {e['exit_median_s'] * 1000:.0f} ms "
+              f"({min(exits) * 1000:.0f} to {max(exits) * 1000:.0f} ms over {len(exits)} seeds; the whole "
+              f"command {statistics.median(r['whole_s'] for r in e['runs']):.1f} s). The command line freezes "
+              "the collector at its end, so the interpreter's collections at exit skip the objects the run "
+              "made.", "", source("startup.json", data), ""]
+    return lines
 
 
 def performance_md() -> str:
@@ -798,7 +823,7 @@ def performance_md() -> str:
     lines += ["", f"Parallel capacity of the machine for this workload: {c['capacity']:.2f} cores of 2 (a batch "
                   f"alone {c['alone_s']:.2f} s, two at once {c['together_s']:.2f} s).", "",
               source("engine.json", engine), ""]
-    lines += cost_section()
+    lines += cost_section() + startup_section()
     drake = load("drake.json")
     lines += ["## Drake", "", "`python bench/bench_drake.py`: IK queries (collision-free, 2 mm, approach within "
               "0.2 rad, nominal pose and 12 restarts) at random points over the map's grid; simulations with "

@@ -24,7 +24,8 @@ rate the run must reach):
 - ``resample_long``: ``resample``, no stop on stall and a cap of 600 generations;
 - ``trials20_restarts``, ``trials20_uncapped``: ``trials20``, and restarts or no stop on stall;
 - ``budget40``, ``budget80``, ``budget120``: the task's settings with a step budget of 40, 80
-  or 120 per episode.
+  or 120 per episode;
+- ``cap100``: the task's settings with a cap of 100 generations instead of the task's.
 
 Each run is ``fsa-evolve evolve --task T --seed S --config VARIANT.yaml`` as a subprocess
 (``--parallel`` at a time; a finished run is kept, an interrupted one resumed); then ``fsa-evolve
@@ -70,6 +71,7 @@ VARIANTS = {
     "budget40": {"budget": 40},
     "budget80": {"budget": 80},
     "budget120": {"budget": 120},
+    "cap100": {"generations": 100},
 }
 
 

@@ -12,6 +12,12 @@ from pathlib import Path
 
 import psutil
 import pytest
+from hypothesis import HealthCheck, settings
+
+# No property test is held to a time (hypothesis's default deadline is 200 ms per example, and
+# a health check fails slow data generation): on a shared, loaded machine slow is not wrong.
+settings.register_profile("fsa_evolve", deadline=None, suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("fsa_evolve")
 
 os.environ["DRAKE_ALLOW_NETWORK"] = "none"  # every Drake test runs with networking denied
 ROOT = Path(__file__).resolve().parents[1]

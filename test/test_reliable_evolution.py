@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import math
 import re
+import statistics
 from pathlib import Path
 
 import numpy as np
@@ -333,17 +334,23 @@ def test_the_task_defaults_are_the_settings_measured_on_untuned_seeds():
     for task, (name, key, said) in MEASURED_DEFAULTS.items():
         measured = json.loads((ROOT / "bench" / "results" / f"reliability-{name}.json").read_text())
         variant = measured["variants"][key]
-        assert variant["config"] == make_config(get_task(task).defaults, source=task).to_dict(), task
+        settings = {**get_task(task).defaults, **variant["settings"]}  # the defaults, and what the variant sets
+        assert variant["config"] == make_config(settings, source=task).to_dict(), task
         assert measured["target"] == variant["config"]["target_success"]
-        assert said.format(reached=variant["reached"], seeds=len(variant["rows"])) in readme, task
+        generations = statistics.median(r["generations"] for r in variant["rows"])
+        assert said.format(reached=variant["reached"], seeds=len(variant["rows"]), generations=f"{generations:g}") \
+            in readme, task
 
 
-MEASURED_DEFAULTS = {  # task: (its result file's name, the variant that ran with today's defaults, the README)
+MEASURED_DEFAULTS = {  # task: (its result file's name, the variant of today's defaults it ran, the README)
     "reach": ("reach-defaults", "defaults",
               "with them {reached} of {seeds} untuned seeds evolved `reach` FSAs that succeed 95 %"),
+    "move_to_grasp": ("move_to_grasp-defaults", "defaults", "`move_to_grasp`: {reached} of {seeds} at 95 %"),
     "stack_approach": ("stack_approach-defaults", "defaults", "`stack_approach`: {reached} of {seeds} at 98 %"),
-    "stack": ("stack-budgets", "budget80", "`stack`, reusing the move_to_grasp FSA: {reached} of {seeds} at 95 %"),
-    "stack_flat": ("stack_flat-budget80", "budget80", "`stack_flat`, without it: {reached} of {seeds}"),
+    "stack": ("stack-budgets", "budget80", "`stack`, reusing the move_to_grasp FSA: {reached} of {seeds} at 95 %, "
+              "in a median of {generations} generations"),
+    "stack_flat": ("stack_flat-cap100", "cap100", "`stack_flat`, without it, given 100 generations: {reached} of "
+                   "{seeds}"),
 }
 
 

@@ -71,7 +71,7 @@ def _positive_float(text: str) -> float:
 
 def _workers(text: str) -> int | str:
     from fsa_evolve.executors import parse_workers
-    
+
     try:
         return parse_workers(text)
     except ValueError as exc:
@@ -280,7 +280,7 @@ def validate_main(argv: Sequence[str] | None = None) -> int:
 
 def resolve_config(task: Task, args: argparse.Namespace) -> EvolutionConfig:
     from fsa_evolve.config import load_config_file, make_config
-    
+
     config = make_config(task.defaults, source=f"task '{task.name}' defaults")
     if args.config:
         config = load_config_file(args.config, base=config)
@@ -297,7 +297,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     from fsa_evolve.engine import Engine
     from fsa_evolve.executors import make_executor
     from fsa_evolve.tasks import get_task
-    
+
     task = get_task(args.task)
     config = resolve_config(task, args)
     if args.resume and not args.out:
@@ -356,7 +356,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
 
 def _plan(document: dict, path: str, specs: dict[str, SkillSpec]) -> Plan:
     from fsa_evolve.runtime import load_plan
-    
+
     return load_plan(document, specs, source=path, base=Path(path).resolve().parent)
 
 
@@ -365,7 +365,7 @@ def _load(path: str, task_name: str | None) -> tuple[Task, Plan]:
     the files its ``fsa:`` states run."""
     from fsa_evolve.fsa_io import read_fsa_document
     from fsa_evolve.tasks import file_task
-    
+
     document = read_fsa_document(path)
     task = file_task(document, path, task_name)
     return task, _plan(document, path, task.all_skills.specs)
@@ -375,7 +375,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from fsa_evolve.config import make_config
     from fsa_evolve.evaluation import evaluate_fsa
     from fsa_evolve.executors import make_executor
-    
+
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
     with make_executor(args.workers, getattr(args, 'scheduler', None)) as executor:
@@ -398,7 +398,7 @@ def _declared_specs(document: dict) -> dict[str, SkillSpec]:
     """The skills as an FSA file itself shows them (the outcomes its states bind, as many
     parameters in [0, 1] as they hold), for drawing a file whose task is not at hand."""
     from fsa_evolve.skills import ParamSpec, SkillSpec
-    
+
     specs: dict[str, SkillSpec] = {}
     states = document.get("states")
     for body in (states.values() if isinstance(states, dict) else ()):
@@ -419,7 +419,7 @@ def cmd_show(args: argparse.Namespace) -> int:
     from fsa_evolve.draw import describe_params, render, to_dot
     from fsa_evolve.fsa_io import read_fsa_document
     from fsa_evolve.tasks import file_task
-    
+
     document = read_fsa_document(args.fsa)
     try:
         task = file_task(document, args.fsa, args.task)
@@ -452,7 +452,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 
 def cmd_tasks(args: argparse.Namespace) -> int:
     from fsa_evolve.tasks import get_task, task_names
-    
+
     for name in task_names():
         task = get_task(name)
         print(f"{name}: {task.description}")
@@ -471,7 +471,7 @@ def cmd_tasks(args: argparse.Namespace) -> int:
 
 def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) -> int:
     from fsa_evolve.executors import make_executor
-    
+
     if args.record:
         raise InputError("--record", "not with --backend ros (record the Drake backend's trials)")
     if not isinstance(args.workers, int) or args.scheduler:
@@ -526,7 +526,7 @@ def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) 
 
 def cmd_reachability(args: argparse.Namespace) -> int:
     from fsa_evolve.executors import make_executor
-    
+
     if not 0.005 <= args.step <= 0.5:
         raise InputError("--step", f"{args.step} m is outside 0.005 .. 0.5")
     if not args.out.endswith(".npz"):
@@ -566,7 +566,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from fsa_evolve.atomic import write_atomic
     from fsa_evolve.config import make_config
     from fsa_evolve.executors import make_executor
-    
+
     task, fsa = _load(args.fsa, args.task)
     budget = args.budget or make_config(task.defaults, source=f"task '{task.name}'").budget
     from fsa_evolve.drake.validate import factory, validate
@@ -644,7 +644,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     from fsa_evolve.atomic import write_atomic
     from fsa_evolve.executors import make_executor
     from fsa_evolve.tasks import get_task
-    
+
     import dataclasses
     import platform
     import shlex
@@ -719,7 +719,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 def cmd_report(args: argparse.Namespace) -> int:
     from fsa_evolve import rundir
     from fsa_evolve.executors import make_executor
-    
+
     from fsa_evolve.analysis import make_report
 
     validate = None

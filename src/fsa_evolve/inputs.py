@@ -16,7 +16,6 @@ import stat
 from pathlib import Path
 from typing import Any, Iterator
 
-import numpy as np
 import yaml
 
 from fsa_evolve.errors import InputError
@@ -148,6 +147,8 @@ _JSON_STRING = re.compile(r'"(?:[^"\\]|\\.)*"', re.DOTALL)
 
 def json_depth(text: str) -> int:
     """How deep the lists and objects of a JSON text nest (brackets inside strings ignored)."""
+    import numpy as np
+
     stripped = _JSON_STRING.sub("", text).encode("utf-8", "replace")
     codes = np.frombuffer(stripped, dtype=np.uint8)
     steps = (codes == ord("[")).astype(np.int64) + (codes == ord("{")) - (codes == ord("]")) - (codes == ord("}"))

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Iterable, Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping
 
 from fsa_evolve.errors import SkillError
+
+if TYPE_CHECKING:
+    import numpy as np
 
 Outcome = str
 #: What the states of one episode share: a dict a skill reads and changes in place (JSON
@@ -90,7 +91,7 @@ class SkillSpec:
 #: A skill's code: ``run(values, world, blackboard, rng) -> outcome``, ``values`` the state's
 #: parameters in the skill's units, ``world`` what ``Task.make_world(rng)`` made, ``rng`` the
 #: episode's numpy Generator; it returns one of its spec's outcomes.
-SkillFunction = Callable[[tuple[float, ...], Any, Blackboard, np.random.Generator], Outcome]
+SkillFunction = Callable[[tuple[float, ...], Any, Blackboard, "np.random.Generator"], Outcome]
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,11 @@ MAX_STATES = 255
 MAX_DEPTH = 32  # deepest nesting of AND/OR a phenome may hold
 
 
+# The search-space reductions of on-board evolution: none (the paper's runs) or the
+# plausibility check of a mutant before it replaces the running automaton (its proposal).
+REDUCTIONS = ("none", "plausibility")
+
+
 class Instruction(IntEnum):
     IDLE = 1
     MOVE = 2

@@ -10,15 +10,16 @@ import json
 import sys
 from dataclasses import replace
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import TYPE_CHECKING, Callable, Iterator
 
 from fsa_evolve.atomic import write_atomic
 from fsa_evolve.errors import InputError
 from fsa_evolve.inputs import read_text, text_lines
 from fsa_evolve.paths import config_dir
-from fsa_evolve.swarm.automaton import compile_automaton
-from fsa_evolve.swarm.onboard import REDUCTIONS, SwarmConfig
-from fsa_evolve.swarm.phenome import decode, encode, parse_hex, read_phenome
+from fsa_evolve.swarm.automaton import REDUCTIONS, compile_automaton
+
+if TYPE_CHECKING:
+    from fsa_evolve.swarm.onboard import SwarmConfig
 
 SWARM_CONFIG = config_dir("swarm")  # in the checkout or the install space
 DEFAULT_START = SWARM_CONFIG / "collision_avoidance.yaml"
@@ -115,12 +116,16 @@ MAX_HEX = 16 << 10  # a hex phenome file: 512 bytes as hex, with room for spaces
 
 
 def _read(path: str, hex_text: bool = False):
+    from fsa_evolve.swarm.phenome import decode, parse_hex, read_phenome
+
     if hex_text:
         return decode(parse_hex(read_text(path, what="hex phenome", limit=MAX_HEX), path), source=path)
     return read_phenome(path)
 
 
 def _start(path: str | None) -> bytes:
+    from fsa_evolve.swarm.phenome import encode, read_phenome
+
     return encode(read_phenome(str(path or DEFAULT_START)))
 
 
@@ -128,6 +133,8 @@ def _start(path: str | None) -> bytes:
 
 
 def cmd_phenome(args: argparse.Namespace) -> int:
+    from fsa_evolve.swarm.phenome import encode, read_phenome
+
     if args.verb == "decode":
         a = _read(args.file, args.hex)
         data = encode(a)
@@ -176,6 +183,8 @@ def _sensor_rows(path: str, n: int) -> Iterator[list[int]]:
 
 
 def _swarm_config(args: argparse.Namespace) -> SwarmConfig:
+    from fsa_evolve.swarm.onboard import SwarmConfig
+
     base = SwarmConfig()
     arena = base.arena.scaled(args.robots) if args.robots > base.robots else base.arena
     arena = replace(arena, hook_rate=getattr(args, "hooks", 0.0), dead_sensors=getattr(args, "dead_sensors", 0.0))

@@ -29,7 +29,7 @@ import numpy as np
 from fsa_evolve.errors import FsaEvolveError
 from fsa_evolve.streams import Stream, make_rng, seed_sequence
 from fsa_evolve.swarm.arena import OBSTACLE_ARENA, Arena, ArenaConfig, random_poses
-from fsa_evolve.swarm.automaton import FALSE, CompiledAutomaton, Instruction, MooreAutomaton, compile_automaton, depth
+from fsa_evolve.swarm.automaton import FALSE, REDUCTIONS, CompiledAutomaton, Instruction, MooreAutomaton, compile_automaton, depth
 from fsa_evolve.swarm.mutation import MutationConfig, mutate
 from fsa_evolve.swarm.phenome import compiled_phenome, decode_cached, encode
 
@@ -39,7 +39,6 @@ RAM_FIXED = {"fitness": 2, "current state offset": 2, "mutation timer": 2, "fitn
 EVAL_FRAME = 6  # a level of the recursive condition evaluator: return address, phenome pointer, operator, left value
 MUTATION_SCRATCH = {"site: state offset": 2, "transition index": 1, "condition path": 4, "random draws": 2}
 VIRTUAL_CHECK_RAM = 4  # state offset and tick counter of the plausibility check
-REDUCTIONS = ("none", "plausibility")
 MOVE = int(Instruction.MOVE)
 
 

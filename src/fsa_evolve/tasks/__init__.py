@@ -7,13 +7,14 @@ import os
 import sys
 from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
-from typing import Any, Callable, Mapping, Union
-
-import numpy as np
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Union
 
 from fsa_evolve.errors import FsaEvolveError, InputError, user_code_error
 from fsa_evolve.fsa import DEFAULT_OUTCOMES, Episode
 from fsa_evolve.skills import SkillLibrary
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 @dataclass(frozen=True)
