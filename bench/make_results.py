@@ -142,7 +142,9 @@ RELIABILITY_ROUNDS = (("", "", "The staged variants here could test an FSA twice
                       ("-defaults", ": the task's defaults, in the calibrated world", ""),
                       ("-budgets", ": the step budget, in the calibrated world", "The budget of the task's "
                        "defaults was chosen on these seeds."),
-                      ("-cap100", ": 100 generations, in the calibrated world", ""),
+                      ("-cap100", ": 100 generations, in the calibrated world", "Seeds 11 to 20: a run of "
+                       "`stack_flat` at 80 steps takes about 3 s a generation here, 15 minutes to the 300-generation "
+                       "cap."),
                       ("-heldout", ": the task's defaults on seeds not used to choose them", "Seeds 31 to 50: "
                        "the budget was chosen on 11 to 30."))
 
@@ -292,7 +294,7 @@ def episodes(task: str, variant: dict[str, Any], data: dict[str, Any]) -> list[f
 
 
 def reuse_untuned() -> list[str]:
-    """The reuse comparison on seeds 11 to 30: the variants both tasks' result files hold."""
+    """The reuse comparison on untuned seeds: the variants both tasks' result files hold."""
     from scipy.stats import fisher_exact, mannwhitneyu
 
     lines = []
@@ -718,6 +720,8 @@ COST = (("reach", "before: the defaults of then", "reliability-reach.json", None
         ("stack", "the task's defaults: the move_to_grasp FSA offered, 80 steps", "reliability-stack-budgets.json",
          None, "budget80"),
         ("stack_flat", "`strict_long`, 40 steps", "reliability-stack_flat-strict.json", None, "strict_long"),
+        ("stack", "the task's defaults (seeds not used to choose its budget)", "reliability-stack-heldout.json", None,
+         "defaults"),
         ("stack", "the task's defaults, a cap of 100 generations", "reliability-stack-cap100.json", None, "cap100"),
         ("stack_flat", "the task's defaults (80 steps), a cap of 100 generations", "reliability-stack_flat-cap100.json",
          None, "cap100"))
@@ -733,7 +737,7 @@ def load_at(commit: str, name: str) -> dict[str, Any]:
 
 def cost_section() -> list[str]:
     lines = ["## The cost of evolution", "",
-             "One run of `fsa-evolve evolve --task T --seed S`, seeds 11 to 30 (`python bench/reliability.py T`), "
+             "One run of `fsa-evolve evolve --task T --seed S`, on untuned seeds (`python bench/reliability.py T`), "
              "before and after the task defaults of today; an episode is one scenario of one evaluation "
              "(stop tests not counted). Runs went two at a time.", ""]
     body, cited = [], []
@@ -741,15 +745,16 @@ def cost_section() -> list[str]:
         data = load_at(commit, name) if commit else load(name)
         v = data["variants"][key]
         rows = v["rows"]
-        body.append([f"`{task}`", what, f"{v['reached']} of {len(rows)} at {pct(data['target'], 0)}",
+        body.append([f"`{task}`", what, f"{data['seeds'][0]} to {data['seeds'][-1]}",
+                     f"{v['reached']} of {len(rows)} at {pct(data['target'], 0)}",
                      f"{statistics.median(r['generations'] for r in rows):g}",
                      f"{statistics.mean(episodes(task, v, data)):,.0f}",
                      f"{statistics.mean(r['seconds'] for r in rows):.0f}", f"`{name}`" + (f" at {commit}" if commit else "")])
         cited.append(source(name, data) + (f" (As of {commit}; retired since, when `stack` stopped offering the reach "
                                            "FSA.)" if commit else ""))
-    lines += table(["task", "settings", "seeds at the target", "generations (median)", "episodes per run (mean, "
-                    "thousands)", "wall s per run (mean)", "from"], body,
-                   [":--", ":--", "---:", "---:", "---:", "---:", ":--"])
+    lines += table(["task", "settings", "seeds", "seeds at the target", "generations (median)", "episodes per run "
+                    "(mean, thousands)", "wall s per run (mean)", "from"], body,
+                   [":--", ":--", ":--", "---:", "---:", "---:", "---:", ":--"])
     return lines + [""] + [line for c in dict.fromkeys(cited) for line in (c, "")]
 
 
