@@ -750,8 +750,8 @@ def cost_section() -> list[str]:
                      f"{statistics.median(r['generations'] for r in rows):g}",
                      f"{statistics.mean(episodes(task, v, data)):,.0f}",
                      f"{statistics.mean(r['seconds'] for r in rows):.0f}", f"`{name}`" + (f" at {commit}" if commit else "")])
-        cited.append(source(name, data) + (f" (As of {commit}; retired since, when `stack` stopped offering the reach "
-                                           "FSA.)" if commit else ""))
+        cited.append(source(name if commit is None else f"{name}` as of {commit} (retired since, when `stack` "
+                            f"stopped offering the reach FSA): `git show {commit}:bench/results/{name}", data))
     lines += table(["task", "settings", "seeds", "seeds at the target", "generations (median)", "episodes per run "
                     "(mean, thousands)", "wall s per run (mean)", "from"], body,
                    [":--", ":--", ":--", "---:", "---:", "---:", "---:", ":--"])

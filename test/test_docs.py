@@ -41,10 +41,20 @@ def test_every_setting_is_in_the_configuration_reference_with_its_default():
 
 
 def test_every_cited_result_file_exists_and_records_its_provenance():
-    cited = {name for doc in DOCS for name in re.findall(r"bench/results/([\w.-]+\.json)", doc.read_text())}
+    """A file cited "as of" a commit is one retired since: it is read from that commit."""
+    found = {m for doc in DOCS for m in re.findall(r"bench/results/([\w.-]+\.json)`?(?: as of ([0-9a-f]{7,40}))?",
+                                                      doc.read_text())}
+    retired = {name: commit for name, commit in found if commit}
+    cited = {name for name, _ in found if name not in retired}
     assert {"upload.json", "drake_odds.json", "seeds-reach.json", "swarm_experiments.json", "engine.json"} <= cited
-    for name in sorted(cited):
-        data = json.loads((ROOT / "bench" / "results" / name).read_text())
+    for name in sorted(cited | set(retired)):
+        if name in retired:
+            shown = subprocess.run(["git", "show", f"{retired[name]}:bench/results/{name}"], cwd=ROOT,
+                                   capture_output=True, text=True)
+            assert shown.returncode == 0, (name, retired[name], shown.stderr)
+            data = json.loads(shown.stdout)
+        else:
+            data = json.loads((ROOT / "bench" / "results" / name).read_text())
         for key in ("command", "commit", "date", "machine"):
             assert data.get(key), (name, key)
 
