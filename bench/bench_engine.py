@@ -27,6 +27,11 @@ ROOT = Path(__file__).resolve().parents[1]
 ORIGINAL_EVALS_PER_S = 154.0  # the original Graph-Evolve: stacking GA, one trial per evaluation, Python 2.7, one process
 
 
+def budget_of(task) -> int:
+    """The task's step budget: its own default, else evolution's."""
+    return make_config(task.defaults, source=task.name).budget
+
+
 def bench_episodes(episodes: int) -> dict:
     task = get_task("grasp")
     fsa = load_fsa(ROOT / "bench" / "grasp_solution.yaml", task.library.specs)
@@ -34,7 +39,7 @@ def bench_episodes(episodes: int) -> dict:
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
     warm = make_rng(1, 0)  # one episode first, untimed: loading the compiled net is start-up, not a step
-    compiled.run(task.make_world(warm), rng=warm, budget=int(task.defaults["budget"]), record=False)
+    compiled.run(task.make_world(warm), rng=warm, budget=budget_of(task), record=False)
     steps = 0
     start = time.perf_counter()
     for world, rng in zip(worlds, rngs):
@@ -68,11 +73,11 @@ def bench_shipped(name: str, episodes: int) -> dict | None:
     rngs = [make_rng(0, k) for k in range(episodes)]
     worlds = [task.make_world(rng) for rng in rngs]
     warm = make_rng(1, 0)  # one episode first, untimed: loading the compiled net is start-up, not a step
-    compiled.run(task.make_world(warm), rng=warm, budget=int(task.defaults["budget"]), record=False)
+    compiled.run(task.make_world(warm), rng=warm, budget=budget_of(task), record=False)
     steps = 0
     start = time.perf_counter()
     for world, rng in zip(worlds, rngs):
-        steps += compiled.run(world, rng=rng, budget=int(task.defaults["budget"]), record=False).steps
+        steps += compiled.run(world, rng=rng, budget=budget_of(task), record=False).steps
     seconds = time.perf_counter() - start
     return {"task": name, "episodes": episodes, "steps_per_s": steps / seconds, "us_per_step": 1e6 * seconds / steps,
             "episodes_per_s": episodes / seconds, "mean_steps": steps / episodes}
