@@ -213,17 +213,17 @@ def _interrupt(signum: int, frame: object) -> None:
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line ``argv`` (default ``sys.argv[1:]``, and then this process is the command's
     own: it ends without collecting the objects the command made)."""
+    return _command((), argv)
+
+
+def _command(verb: tuple[str, ...], argv: Sequence[str] | None) -> int:
     try:
-        return _run(sys.argv[1:] if argv is None else argv)
+        return _run([*verb, *(sys.argv[1:] if argv is None else argv)])
     finally:
         if argv is None:
-            _ending()
-
-
-def _ending() -> None:
-    # At exit the interpreter collects every tracked object, several times over: after an
-    # evolution, hundreds of thousands of them, most of a second. Frozen, the collector skips them.
-    gc.freeze()
+            # At exit the interpreter collects every tracked object, several times over: after an
+            # evolution, hundreds of thousands of them, most of a second. Frozen, it skips them.
+            gc.freeze()
 
 
 def _run(argv: Sequence[str]) -> int:
@@ -250,29 +250,17 @@ def _run(argv: Sequence[str]) -> int:
 
 def evolve_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve evolve.py ARGS`` is ``fsa-evolve evolve ARGS``."""
-    try:
-        return _run(["evolve", *(sys.argv[1:] if argv is None else argv)])
-    finally:
-        if argv is None:
-            _ending()
+    return _command(("evolve",), argv)
 
 
 def report_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve report.py ARGS`` is ``fsa-evolve report ARGS``."""
-    try:
-        return _run(["report", *(sys.argv[1:] if argv is None else argv)])
-    finally:
-        if argv is None:
-            _ending()
+    return _command(("report",), argv)
 
 
 def validate_main(argv: Sequence[str] | None = None) -> int:
     """``rosrun fsa_evolve validate.py ARGS`` is ``fsa-evolve validate ARGS``."""
-    try:
-        return _run(["validate", *(sys.argv[1:] if argv is None else argv)])
-    finally:
-        if argv is None:
-            _ending()
+    return _command(("validate",), argv)
 
 
 # --- evolve -----------------------------------------------------------------------------------
@@ -641,7 +629,6 @@ def _writable(flag: str, path: str | Path) -> None:
 
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
-    from fsa_evolve.atomic import write_atomic
     from fsa_evolve.executors import make_executor
     from fsa_evolve.tasks import get_task
 
