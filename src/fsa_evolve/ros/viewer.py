@@ -116,12 +116,12 @@ def main() -> int:
         print(f"viewer: error: {exc}", file=sys.stderr)
         rospy.signal_shutdown("cannot serve")
         return 2
-    rospy.set_param("~url", server.url)
     viewer = Viewer(view, str(rospy.get_param("~executive", "/executive")), str(rospy.get_param("~evolve", "/evolve")))
     MasterWatch(since, on_restart=lambda: rospy.set_param("~url", server.url))  # back in a restarted roscore
     rospy.Timer(rospy.Duration(WATCH_PERIOD), viewer.watch)
     rospy.on_shutdown(server.stop)
     print(f"viewer: serving {server.url}", flush=True)
     rospy.loginfo(f"viewer: serving {server.url}")
+    rospy.set_param("~url", server.url)  # last: a client that sees the URL finds the node announced and subscribed
     rospy.spin()
     return 0
