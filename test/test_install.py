@@ -74,12 +74,14 @@ def test_the_install_space_holds_the_package_with_its_data_and_interpreter(works
                  "run_fsa.py", "drake_robot.py", "viewer.py"):
         assert (prefix / "lib" / "fsa_evolve" / name).read_text().startswith(f"#!{VENV_PYTHON}\n"), name
     where = installed(workspace, f"{VENV_PYTHON} -c 'import fsa_evolve, fsa_evolve.paths as p, fsa_evolve.swarm, "
-                                 "fsa_evolve.reachability as r, fsa_evolve.live as v; print(fsa_evolve.__file__); "
-                                 "print(p.package_dir()); print(r.SHIPPED); print((v.WEB / \"index.html\").is_file())'"
+                                 "fsa_evolve.reachability as r, fsa_evolve.live as v, fsa_evolve.scaffold as s; "
+                                 "print(fsa_evolve.__file__); print(p.package_dir()); print(r.SHIPPED); "
+                                 "print((v.WEB / \"index.html\").is_file()); print(len(s.templates()))'"
                       ).stdout.split()
     assert where == [str(prefix / "lib/python3/dist-packages/fsa_evolve/__init__.py"),
                      str(prefix / "share/fsa_evolve"),
-                     str(prefix / "lib/python3/dist-packages/fsa_evolve/data/pr2_reachability.npz"), "True"]
+                     str(prefix / "lib/python3/dist-packages/fsa_evolve/data/pr2_reachability.npz"), "True",
+                     "11"]  # every template of new-task
 
 
 def test_evolve_report_and_validate_run_from_the_install_space(workspace: Path, tmp_path: Path) -> None:

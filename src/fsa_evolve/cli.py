@@ -122,7 +122,14 @@ def build_parser() -> argparse.ArgumentParser:
     group.add_argument("--png", metavar="OUT", help="draw to a PNG file")
     group.add_argument("--svg", metavar="OUT", help="draw to an SVG file")
 
-    sub.add_parser("tasks", help="list the tasks and their skills")
+    p = sub.add_parser("tasks", help="list the tasks and their skills")
+    p.add_argument("--task", action="append", metavar="TASK",
+                   help="list only this task (a built-in name or package.module:factory); may be repeated")
+
+    p = sub.add_parser("new-task", help="write a catkin package for a task of one's own: task, skill server, "
+                                        "FSA file, launch file and a test")
+    p.add_argument("name", help="the package's name, also its Python module's (lowercase, digits, _)")
+    p.add_argument("dir", nargs="?", help="folder to write it in (new or empty); default ./NAME")
 
     p = sub.add_parser("validate", help="run an FSA in a Drake simulation of the PR2 beside the symbolic simulator")
     p.add_argument("fsa", help="FSA parameter file (YAML)")
@@ -233,7 +240,7 @@ def _run(argv: Sequence[str]) -> int:
         signal.signal(signal.SIGTERM, _interrupt)  # a kill stops a run as Ctrl-C does: checkpoint kept, workers gone
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
-                "tasks": cmd_tasks, "reachability": cmd_reachability, "validate": cmd_validate,
+                "tasks": cmd_tasks, "new-task": cmd_new_task, "reachability": cmd_reachability, "validate": cmd_validate,
                 "calibrate": cmd_calibrate,
                 "report": cmd_report, **swarm_cli.COMMANDS}[args.command](args)
     except FsaEvolveError as exc:
@@ -441,7 +448,7 @@ def cmd_show(args: argparse.Namespace) -> int:
 def cmd_tasks(args: argparse.Namespace) -> int:
     from fsa_evolve.tasks import get_task, task_names
 
-    for name in task_names():
+    for name in args.task or task_names():
         task = get_task(name)
         print(f"{name}: {task.description}")
         print(f"  machine outcomes: {', '.join(task.outcomes)} (and timeout)")
@@ -455,6 +462,21 @@ def cmd_tasks(args: argparse.Namespace) -> int:
             print(f"  {spec.name}: outcomes {', '.join(spec.outcomes)}" + (f"; params {params}" if params else ""))
     return 0
 
+
+
+def cmd_new_task(args: argparse.Namespace) -> int:
+    from fsa_evolve.scaffold import new_task
+
+    target = Path(args.dir or args.name)
+    written = new_task(args.name, target)
+    print(f"new-task: wrote the package {args.name} in {target}/ ({len(written)} files):")
+    for path in written:
+        print(f"  {path}")
+    print("next:")
+    print(f"  cd {target} && PYTHONPATH=src fsa-evolve tasks --task {args.name}:make_task")
+    print(f"  PYTHONPATH=src python -m pytest test            # evolves the task and runs fsa/{args.name}.yaml")
+    print(f"  roslaunch {args.name} {args.name}.launch         # in a catkin workspace, built and sourced")
+    return 0
 
 
 def _validate_ros(args: argparse.Namespace, task: Task, fsa: Plan, budget: int) -> int:
