@@ -10,3 +10,4 @@ float64 elapsed           # seconds since the run started
 bool running
 string outcome            # the run's outcome once it ended
 string reason             # why it ended so, if not by the FSA's own outcome ('aborted': what failed)
+string blackboard         # what the skills share, as JSON: as the state is entered (at the end: as the FSA left it)

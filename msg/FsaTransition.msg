@@ -7,3 +7,4 @@ string from_state
 string outcome
 string to
 uint32 step           # the step's number in its own machine, from 1
+string blackboard     # what the skills share, as JSON, after the step's skill

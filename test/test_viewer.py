@@ -14,6 +14,7 @@ import xmlrpc.client
 from pathlib import Path
 
 import pytest
+import yaml
 
 from fsa_evolve.browser import chromium, severe_errors, wait_for
 from fsa_evolve.errors import FsaEvolveError
@@ -56,6 +57,24 @@ def test_steps_that_come_before_their_structure_join_the_run_and_stale_status_do
     assert view.run["outcome"] == "succeeded" and not view.run["running"]
     view.start_run("reach.yaml", FSA, SPECS, stamp=20.0)  # the next run starts clean
     assert view.run["steps"] == [] and view.run["number"] == 2 and view.run["current"] == FSA.start
+
+
+def test_the_blackboard_shown_is_the_newest_by_stamp_and_each_step_carries_it() -> None:
+    view = LiveView()
+    view.stepped(path=[], state="detect_1", outcome="succeeded", to="nn_move_1", step=1, stamp=10.5,
+                 blackboard={"objects": {"small": [0.6, 0.1]}})
+    view.start_run("reach.yaml", FSA, SPECS, stamp=10.0)
+    assert view.run["blackboard"] == {"objects": {"small": [0.6, 0.1]}}  # from the step that came first
+    view.status(state="detect_1", skill="detect", step=0, elapsed=0.1, running=True, stamp=10.2,
+                blackboard={})  # older: not shown
+    assert view.run["blackboard"] == {"objects": {"small": [0.6, 0.1]}}
+    view.status(state="nn_move_1", skill="nn_move", step=1, elapsed=0.6, running=True, stamp=10.6)  # none carried
+    assert view.run["blackboard"] == {"objects": {"small": [0.6, 0.1]}}
+    view.stepped(path=[], state="nn_move_1", outcome="succeeded", to="push_1", step=2, stamp=10.9,
+                 blackboard={"objects": {}, "moved": True})
+    assert view.run["blackboard"] == view.run["steps"][-1]["blackboard"] == {"objects": {}, "moved": True}
+    view.start_run("reach.yaml", FSA, SPECS, stamp=20.0)  # the next run starts with an empty one
+    assert view.run["blackboard"] == {}
 
 
 def test_each_state_is_drawn_with_its_id_and_its_parameters_in_units() -> None:
@@ -161,6 +180,15 @@ def test_the_page_follows_the_executive_step_by_step_and_shows_the_outcome(tmp_p
         assert collapse(seen) == ["", *collapse(expected)], (seen, expected)
         assert page.find_element("css selector", "#fsa g.state.current").get_attribute("id") == "state:@succeeded"
         assert page.find_element("id", "run-fsa").text == str(REACH)
+        # the blackboard the FSA ended with, as the executive's last status carries it, row for row
+        said = subprocess.run(["rostopic", "echo", "-n", "1", "/executive/status/blackboard"], env=env,
+                              capture_output=True, text=True, timeout=30, start_new_session=True).stdout
+        board = json.loads(yaml.safe_load(said.split("\n---")[0]))
+        rows = page.execute_script("return [...document.querySelectorAll('#board tbody tr')]"
+                                   ".map((tr) => [tr.dataset.key, tr.cells[1].textContent])")
+        assert board and [key for key, _ in rows] == sorted(board), (rows, board)
+        assert all(json.loads(value) == board[key] for key, value in rows if not value.endswith("\u2026")), rows
+        assert not page.find_element("id", "board-empty").is_displayed()
         # a second page opened now gets the whole run from its snapshot
         page.execute_script("window.open(arguments[0], 'second')", url)
         page.switch_to.window("second")

@@ -79,6 +79,7 @@ class LiveView:
         # only forward in time.
         self._recent: collections.deque[tuple[float, str, dict[str, Any]]] = collections.deque(maxlen=RECENT)
         self._moved = float("-inf")
+        self._board_at = float("-inf")  # the stamp of the blackboard shown: it too only moves forward
 
     # --- the feeding side ---
 
@@ -89,26 +90,30 @@ class LiveView:
             self.runs += 1
             self.run = {"number": self.runs, "fsa": source, **picture, "current": fsa.start, "steps": [],
                         "running": True, "outcome": "", "reason": "", "state": "", "skill": "", "step": 0,
-                        "elapsed": 0.0, "since": stamp}
-            self._moved = stamp
+                        "elapsed": 0.0, "since": stamp, "blackboard": {}}
+            self._moved = self._board_at = stamp
             early = [(kind, item) for t, kind, item in self._recent if t >= stamp]
             for kind, item in early:  # applied before the pages hear of the run: it arrives whole
                 (self._step if kind == "step" else self._status)(item, emit=False)
             self._emit("run", self.run)
 
     def status(self, *, state: str, skill: str, step: int, elapsed: float, running: bool, stamp: float,
-               outcome: str = "", reason: str = "") -> None:
-        """The executive's status: the state it is in (``a/b/c`` inside fsa: states), or the end."""
+               outcome: str = "", reason: str = "", blackboard: Mapping[str, Any] | None = None) -> None:
+        """The executive's status: the state it is in (``a/b/c`` inside fsa: states), or the end;
+        ``blackboard`` what the skills share as it is entered (or at the end)."""
         item = {"state": state, "skill": skill, "step": step, "elapsed": elapsed, "running": running,
-                "outcome": outcome, "reason": reason, "stamp": stamp}
+                "outcome": outcome, "reason": reason, "stamp": stamp, "blackboard": blackboard}
         with self._lock:
             self._recent.append((stamp, "status", item))
             if self.run is not None and stamp >= self.run["since"]:
                 self._status(item)
 
-    def stepped(self, *, path: list[str], state: str, outcome: str, to: str, step: int, stamp: float) -> None:
-        """One step at any depth; a top-level step also moves the highlight along its arrow."""
-        item = {"path": list(path), "state": state, "outcome": outcome, "to": to, "step": step, "stamp": stamp}
+    def stepped(self, *, path: list[str], state: str, outcome: str, to: str, step: int, stamp: float,
+                blackboard: Mapping[str, Any] | None = None) -> None:
+        """One step at any depth (``blackboard``: as its skill left it); a top-level step also
+        moves the highlight along its arrow."""
+        item = {"path": list(path), "state": state, "outcome": outcome, "to": to, "step": step, "stamp": stamp,
+                "blackboard": blackboard}
         with self._lock:
             self._recent.append((stamp, "step", item))
             if self.run is not None and stamp >= self.run["since"]:
@@ -124,9 +129,18 @@ class LiveView:
         if top and item["stamp"] >= self._moved:
             run["current"], self._moved = top, item["stamp"]
         change["current"] = run["current"]
+        change["blackboard"] = self._board(item)
         run.update(change)
         if emit:
             self._emit("status", change)
+
+    def _board(self, item: dict[str, Any]) -> dict[str, Any]:
+        """The run's blackboard after ``item``: its own if it carries one no older than the one shown."""
+        run = self.run
+        assert run is not None
+        if item["blackboard"] is not None and item["stamp"] >= self._board_at:
+            run["blackboard"], self._board_at = dict(item["blackboard"]), item["stamp"]
+        return run["blackboard"]
 
     def _step(self, item: dict[str, Any], emit: bool = True) -> None:
         run = self.run
@@ -138,6 +152,7 @@ class LiveView:
                 run["current"] = item["to"] if item["to"] in run["states"] else "@" + item["to"]
                 self._moved = item["stamp"]
         entry["current"] = run["current"]
+        entry["blackboard"] = self._board(item)
         run["steps"].append(entry)
         del run["steps"][:-STEPS_KEPT]
         if emit:

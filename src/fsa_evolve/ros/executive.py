@@ -13,7 +13,7 @@ answering ends the run ``aborted`` with the reason, and after an outcome no goal
 
 Interfaces: the action ``~run`` (RunFsa: start, cancel to preempt, start again), the topics
 ``~status`` (ExecutiveStatus, every step), ``~transitions`` (FsaTransition, one per step at
-any depth) and
+any depth; both carry the blackboard as JSON) and
 ``~structure`` (FsaStructure, latched, for drawing). With ``~run_once`` the node runs
 ``~fsa_path`` (or ``~fsa``) once at start and exits with 0 if it ``succeeded``, 1 otherwise,
 2 if the FSA could not be run; it removes ``~run_once`` and ``~fsa_path`` from the master as
@@ -240,22 +240,24 @@ class Executive:
         """(outcome, steps, reason, trace); outcome 'aborted' or 'preempted' when it could not end.
         Steps and trace are the top machine's; every step at any depth is published."""
         budget = budget or self.budget
-        seen = _Publisher(self, plan, budget, feedback)
+        board: Blackboard = {}
+        seen = _Publisher(self, plan, budget, feedback, board)
         try:
-            outcome, reason = machine.run(None, rng=None, budget=budget, record=False, observer=seen).outcome, ""
+            outcome = machine.run(None, rng=None, budget=budget, blackboard=board, record=False, observer=seen).outcome
+            reason = ""
         except RunPreempted:
             outcome, reason = "preempted", "preempted"
         except (RunAborted, SkillError) as exc:
             outcome, reason = "aborted", str(exc)
-        self._status(plan, "", "", seen.last, seen.steps, budget, seen.t0, False, outcome, reason)
+        self._status(plan, "", "", seen.last, seen.steps, budget, seen.t0, False, board, outcome, reason)
         return outcome, seen.steps, reason, seen.trace
 
     def _status(self, plan: Plan, state: str, skill: str, last: str, step: int, budget: int, t0: float,
-                running: bool, outcome: str = "", reason: str = "") -> None:
+                running: bool, board: Blackboard, outcome: str = "", reason: str = "") -> None:
         self.status_pub.publish(ExecutiveStatus(
             header=Header(stamp=rospy.Time.now()), fsa=plan.source, state=state, skill=skill, last_outcome=last,
             step=step, budget=budget, elapsed=time.monotonic() - t0, running=running, outcome=outcome,
-            reason=reason))
+            reason=reason, blackboard=json.dumps(board, sort_keys=True)))
 
     def _execute(self, goal: Any) -> None:
         try:
@@ -284,23 +286,26 @@ class Executive:
 
 class _Publisher(Observer):
     """The executive's observer: status on every step at any depth, a transition message per
-    step, action feedback and the trace for the top machine's steps."""
+    step (each with ``board``, the run's blackboard, as it is then), action feedback and the
+    trace for the top machine's steps."""
 
     def __init__(self, executive: Executive, plan: Plan, budget: int,
-                 feedback: Callable[[str, str, int], None] | None) -> None:
-        self.executive, self.plan, self.budget, self.feedback = executive, plan, budget, feedback
+                 feedback: Callable[[str, str, int], None] | None, board: Blackboard) -> None:
+        self.executive, self.plan, self.budget, self.feedback, self.board = executive, plan, budget, feedback, board
         self.t0 = time.monotonic()
         self.steps, self.last, self.trace = 0, "", []
 
     def entering(self, step: Step) -> None:
-        self.executive._status(self.plan, step.where, step.skill, self.last, self.steps, self.budget, self.t0, True)
+        self.executive._status(self.plan, step.where, step.skill, self.last, self.steps, self.budget, self.t0, True,
+                               self.board)
         if self.feedback is not None and not step.path:
             self.feedback(step.state, step.skill, step.number - 1)
 
     def stepped(self, step: Step) -> None:
         self.executive.transition_pub.publish(FsaTransition(
             header=Header(stamp=rospy.Time.now()), fsa=step.source, path=list(step.path), from_state=step.state,
-            outcome=step.outcome, to=step.target, step=step.number))
+            outcome=step.outcome, to=step.target, step=step.number,
+            blackboard=json.dumps(self.board, sort_keys=True)))
         if not step.path:
             self.steps, self.last = step.number, step.outcome
             self.trace.append(f"{step.state}:{step.outcome}")

@@ -13,6 +13,7 @@ is shown stopped, with why, never as live; after a roscore restart the node regi
 
 from __future__ import annotations
 
+import json
 import sys
 from typing import Any
 
@@ -38,6 +39,21 @@ def structure_fsa(msg: FsaStructure) -> SkillFsa:
 
 def _stamp(msg: Any) -> float:
     return msg.header.stamp.to_sec()
+
+
+def _board(msg: Any, topic: str) -> dict[str, Any] | None:
+    """A message's blackboard (JSON text), or None when it has none or it is not a JSON object."""
+    if not msg.blackboard:
+        return None
+    try:
+        board = json.loads(msg.blackboard)
+    except ValueError as exc:
+        rospy.logwarn(f"viewer: {topic}: the blackboard is not JSON: {exc}")
+        return None
+    if not isinstance(board, dict):
+        rospy.logwarn(f"viewer: {topic}: the blackboard is not a JSON object")
+        return None
+    return board
 
 
 class Viewer:
@@ -78,11 +94,12 @@ class Viewer:
 
     def _status(self, msg: ExecutiveStatus) -> None:
         self.view.status(state=msg.state, skill=msg.skill, step=msg.step, elapsed=msg.elapsed, running=msg.running,
-                         outcome=msg.outcome, reason=msg.reason, stamp=_stamp(msg))
+                         outcome=msg.outcome, reason=msg.reason, stamp=_stamp(msg),
+                         blackboard=_board(msg, f"{self.executive}/status"))
 
     def _transition(self, msg: FsaTransition) -> None:
         self.view.stepped(path=list(msg.path), state=msg.from_state, outcome=msg.outcome, to=msg.to, step=msg.step,
-                          stamp=_stamp(msg))
+                          stamp=_stamp(msg), blackboard=_board(msg, f"{self.executive}/transitions"))
 
     def _evolution(self, msg: EvolutionStatus) -> None:
         champion = None

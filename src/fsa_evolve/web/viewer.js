@@ -39,6 +39,23 @@ function stepLine(s) {
   return li;
 }
 
+// What the skills share, one row per key: the value as JSON, cut short when long.
+function showBoard(board) {
+  const entries = Object.entries(board || {}).sort(([a], [b]) => (a < b ? -1 : a > b ? 1 : 0));
+  $("board").querySelector("tbody").replaceChildren(...entries.map(([key, value]) => {
+    const tr = document.createElement("tr");
+    const json = JSON.stringify(value);
+    for (const cell of [key, json.length > 120 ? json.slice(0, 119) + "\u2026" : json]) {
+      const td = document.createElement("td");
+      td.textContent = cell;
+      tr.appendChild(td);
+    }
+    tr.dataset.key = key;
+    return tr;
+  }));
+  $("board-empty").hidden = entries.length > 0;
+}
+
 function showRun(r) {
   run = r;
   $("run-panel").hidden = false;
@@ -59,6 +76,7 @@ function showRun(r) {
   }));
   const last = r.steps.length ? r.steps[r.steps.length - 1] : null;
   highlight(r.current, last && !last.path.length ? last.edge : null);
+  showBoard(r.blackboard);
   showStatus(r);
   shown();
 }
@@ -87,6 +105,7 @@ function onStatus(s) {
   if (run === null) return;
   Object.assign(run, s);
   if (s.current !== $("fsa").dataset.current) highlight(s.current, null);
+  showBoard(run.blackboard);
   showStatus(run);
 }
 
@@ -97,6 +116,8 @@ function onStep(s) {
   steps.appendChild(stepLine(s));
   steps.parentElement.scrollTop = steps.parentElement.scrollHeight;
   if (!s.path.length) highlight(s.current, s.edge);
+  run.blackboard = s.blackboard;
+  showBoard(run.blackboard);
 }
 
 // --- the evolution ---
