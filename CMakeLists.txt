@@ -6,7 +6,7 @@ find_package(catkin REQUIRED COMPONENTS message_generation std_msgs actionlib_ms
 catkin_python_setup()
 
 add_message_files(FILES EvolutionStatus.msg JasmineSensors.msg JasmineFitness.msg JasminePhenome.msg
-  JasmineBridgeStatus.msg JasmineShadow.msg ExecutiveStatus.msg FsaTransition.msg FsaStructure.msg FsaStateInfo.msg)
+  JasmineBridgeStatus.msg JasmineShadow.msg ExecutiveStatus.msg FsaTransition.msg FsaStructure.msg FsaStateInfo.msg FsaMachine.msg)
 add_service_files(FILES UploadPhenome.srv ResetWorld.srv Referee.srv)
 add_action_files(FILES Skill.action RunFsa.action)
 generate_messages(DEPENDENCIES std_msgs actionlib_msgs)

@@ -5,3 +5,4 @@ string fsa
 string start
 string[] outcomes
 FsaStateInfo[] states
+FsaMachine[] machines      # the machines of the fsa: skills its states call, at any depth, each once

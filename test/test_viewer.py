@@ -197,6 +197,55 @@ def test_the_page_follows_the_executive_step_by_step_and_shows_the_outcome(tmp_p
         assert not severe_errors(page)
 
 
+# Records every state the drawing of each fsa: machine highlights, in order, by machine (the
+# drawings are made again for each run: the observer watches the box that holds them).
+WATCH_MACHINES = """
+window.inner = {};
+new MutationObserver((records) => {
+  for (const r of records) {
+    if (r.type !== 'attributes') continue;
+    const skill = r.target.closest('.machine').dataset.skill;
+    (window.inner[skill] = window.inner[skill] || []).push(r.target.dataset.current);
+  }
+}).observe(document.getElementById('machines'),
+           {subtree: true, childList: true, attributes: true, attributeFilter: ['data-current']});
+"""
+
+
+@pytest.mark.ros
+def test_the_page_draws_each_fsa_machine_and_follows_the_run_inside_it(tmp_path: Path) -> None:
+    stack = ROOT / "config" / "fsa" / "stack.yaml"
+    inner = load_fsa(ROOT / "config" / "fsa" / "move_to_grasp.yaml", get_task("move_to_grasp").all_skills.specs)
+    with roscore(tmp_path / "ros") as env, \
+            rosrun(env, tmp_path / "skills.log", "skill_server.py", "_task:=stack", "_seed:=2"), \
+            rosrun(env, tmp_path / "executive.log", "executive.py"), \
+            rosrun(env, tmp_path / "viewer.log", "viewer.py", "_port:=0") as viewer, chromium() as page:
+        page.get(param_when_set(env, "/viewer/url", viewer, tmp_path / "viewer.log"))
+        wait_for(lambda: page.find_element("id", "connection").text == "live", 30, "the event stream")
+        done = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(stack)], env=env, capture_output=True,
+                              text=True, timeout=120, start_new_session=True)
+        assert "after" in done.stdout, done.stdout + done.stderr
+        wait_for(lambda: page.find_element("id", "run-outcome").text != "", 30, "the outcome on the page")
+        boxes = page.find_elements("css selector", "#machines .machine")
+        assert [b.get_attribute("data-skill") for b in boxes] == ["fsa:move_to_grasp.yaml"]
+        drawn = {e.get_attribute("id") for e in boxes[0].find_elements("css selector", "g.node")}
+        assert drawn >= {f"state:{s.name}" for s in inner.states}
+        # a second run, watched from its start: the machine's drawing follows the states inside it
+        page.refresh()
+        wait_for(lambda: page.find_elements("css selector", "#machines .machine"), 30, "the machines again")
+        page.execute_script(WATCH_MACHINES)
+        again = subprocess.run(["rosrun", "fsa_evolve", "run_fsa.py", str(stack)], env=env, capture_output=True,
+                               text=True, timeout=120, start_new_session=True)
+        assert "after" in again.stdout, again.stdout + again.stderr
+        wait_for(lambda: page.find_element("id", "run-number").text == "2", 30, "the second run")
+        wait_for(lambda: page.find_element("id", "run-outcome").text != "", 30, "its outcome")
+        seen = page.execute_script("return window.inner")["fsa:move_to_grasp.yaml"]
+        names = {s.name for s in inner.states}
+        assert {v for v in seen if v} and {v for v in seen if v} <= names, seen
+        assert seen[-1] == "", seen  # nothing inside is highlighted once the run has ended
+        assert not severe_errors(page)
+
+
 # Records, each time the best-fitness line is redrawn, its number of points and the generation shown.
 WATCH_PLOT = """
 const line = document.querySelector('#plot polyline.best');

@@ -83,14 +83,18 @@ class LiveView:
 
     # --- the feeding side ---
 
-    def start_run(self, source: str, fsa: SkillFsa, specs: Mapping[str, SkillSpec], *, stamp: float) -> None:
-        """A run of ``fsa`` (from ``source``), published at ``stamp``, begins: the pages switch to it."""
+    def start_run(self, source: str, fsa: SkillFsa, specs: Mapping[str, SkillSpec], *, stamp: float,
+                  machines: Mapping[str, tuple[str, SkillFsa]] | None = None) -> None:
+        """A run of ``fsa`` (from ``source``), published at ``stamp``, begins: the pages switch to
+        it. ``machines``: for each ``fsa:`` skill its states call at any depth, (file, FSA), each
+        drawn beside it."""
         picture = drawing(fsa, specs)
+        subs = {skill: {"fsa": file, **drawing(sub, specs)} for skill, (file, sub) in (machines or {}).items()}
         with self._lock:
             self.runs += 1
-            self.run = {"number": self.runs, "fsa": source, **picture, "current": fsa.start, "steps": [],
-                        "running": True, "outcome": "", "reason": "", "state": "", "skill": "", "step": 0,
-                        "elapsed": 0.0, "since": stamp, "blackboard": {}}
+            self.run = {"number": self.runs, "fsa": source, **picture, "machines": subs, "current": fsa.start,
+                        "steps": [], "running": True, "outcome": "", "reason": "", "state": "", "skill": "",
+                        "step": 0, "elapsed": 0.0, "since": stamp, "blackboard": {}}
             self._moved = self._board_at = stamp
             early = [(kind, item) for t, kind, item in self._recent if t >= stamp]
             for kind, item in early:  # applied before the pages hear of the run: it arrives whole

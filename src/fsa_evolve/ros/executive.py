@@ -28,7 +28,7 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Mapping
 
 import actionlib
 import rosgraph
@@ -40,8 +40,8 @@ from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
 from fsa_evolve.fsa_io import check_fsa_document, read_fsa_document
 from fsa_evolve.inputs import MAX_TEXT, parse_yaml
 from fsa_evolve.runtime import Machine, Observer, Plan, Step, compile_plan, load_plan, wanted_skills
-from fsa_evolve.msg import ExecutiveStatus, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, RunFsaFeedback, \
-    RunFsaResult, SkillAction, SkillGoal
+from fsa_evolve.msg import ExecutiveStatus, FsaMachine, FsaStateInfo, FsaStructure, FsaTransition, RunFsaAction, \
+    RunFsaFeedback, RunFsaResult, SkillAction, SkillGoal
 from fsa_evolve.ros.goals import ENDED, STOPPED, GoalClient
 from fsa_evolve.ros.master import MasterWatch, live_publishers, master_pid
 from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
@@ -195,11 +195,18 @@ class Executive:
         return self.clients[name]
 
     def _structure(self, plan: Plan) -> FsaStructure:
-        states = [FsaStateInfo(name=s.name, skill=s.skill, params=list(s.params),
-                               outcomes=[o for o, _ in s.transitions], targets=[t for _, t in s.transitions])
-                  for s in plan.fsa.states]
+        machines: dict[str, FsaMachine] = {}
+
+        def add(subs: Mapping[str, Plan]) -> None:  # depth first, each skill once
+            for skill, sub in subs.items():
+                if skill not in machines:
+                    machines[skill] = FsaMachine(skill=skill, fsa=sub.source, start=sub.fsa.start,
+                                                 outcomes=list(sub.fsa.outcomes), states=_states(sub))
+                    add(sub.subs)
+
+        add(plan.subs)
         return FsaStructure(header=Header(stamp=rospy.Time.now()), fsa=plan.source, start=plan.fsa.start,
-                            outcomes=list(plan.fsa.outcomes), states=states)
+                            outcomes=list(plan.fsa.outcomes), states=_states(plan), machines=list(machines.values()))
 
     # --- running ---
 
@@ -282,6 +289,12 @@ class Executive:
             self.server.set_aborted(result)
         else:
             self.server.set_succeeded(result)
+
+
+def _states(plan: Plan) -> list[FsaStateInfo]:
+    return [FsaStateInfo(name=s.name, skill=s.skill, params=list(s.params),
+                         outcomes=[o for o, _ in s.transitions], targets=[t for _, t in s.transitions])
+            for s in plan.fsa.states]
 
 
 class _Publisher(Observer):

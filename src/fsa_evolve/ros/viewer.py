@@ -31,8 +31,8 @@ from fsa_evolve.ros.master import MasterWatch, master_pid
 WATCH_PERIOD = 1.0  # seconds between the viewer's checks that its feeds' publishers are there
 
 
-def structure_fsa(msg: FsaStructure) -> SkillFsa:
-    """The FSA an FsaStructure message describes."""
+def structure_fsa(msg: Any) -> SkillFsa:
+    """The FSA an FsaStructure (or one of its FsaMachine) message describes."""
     states = tuple(State(s.name, s.skill, tuple(s.params), tuple(zip(s.outcomes, s.targets))) for s in msg.states)
     return SkillFsa(msg.start, states, tuple(msg.outcomes))
 
@@ -82,6 +82,7 @@ class Viewer:
     def _structure(self, msg: FsaStructure) -> None:
         try:
             fsa = structure_fsa(msg)
+            machines = {m.skill: (m.fsa, structure_fsa(m)) for m in msg.machines}
         except (FsaEvolveError, ValueError) as exc:
             rospy.logwarn(f"viewer: cannot draw {msg.fsa}: {exc}")
             return
@@ -90,7 +91,7 @@ class Viewer:
         except InputError as exc:
             rospy.logwarn(f"viewer: the skills' parameters are drawn as stored: {exc}")
             specs = {}
-        self.view.start_run(msg.fsa, fsa, specs, stamp=_stamp(msg))
+        self.view.start_run(msg.fsa, fsa, specs, stamp=_stamp(msg), machines=machines)
 
     def _status(self, msg: ExecutiveStatus) -> None:
         self.view.status(state=msg.state, skill=msg.skill, step=msg.step, elapsed=msg.elapsed, running=msg.running,

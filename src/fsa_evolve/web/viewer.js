@@ -16,17 +16,57 @@ function shown() {
 
 function nodeId(name) { return "state:" + name; }
 
+// The element of id `id` inside `box` (the drawings of the machines repeat state names).
+function inside(box, id) { return box.querySelector(`[id="${CSS.escape(id)}"]`); }
+
 function highlight(current, edge) {
   const box = $("fsa");
   for (const el of box.querySelectorAll("g.current")) el.classList.remove("current");
   for (const el of box.querySelectorAll("g.taken")) el.classList.remove("taken");
-  const node = document.getElementById(nodeId(current));
+  const node = inside(box, nodeId(current));
   if (node) node.classList.add("current");
   if (edge) {
-    const arrow = document.getElementById(edge);
+    const arrow = inside(box, edge);
     if (arrow) arrow.classList.add("taken");
   }
   box.dataset.current = current;   // what is highlighted, by name ("@outcome" at the end)
+}
+
+// Each fsa: skill's machine, drawn below the FSA: a box per machine, its file in the title.
+function showMachines(machines) {
+  $("machines").replaceChildren(...Object.entries(machines || {}).map(([skill, m]) => {
+    const box = document.createElement("details");
+    box.open = true;
+    box.className = "machine";
+    box.dataset.skill = skill;
+    const title = document.createElement("summary");
+    title.textContent = `${skill} (${m.fsa}), run by the states that call it`;
+    const drawing = document.createElement("div");
+    drawing.className = "drawing";
+    drawing.innerHTML = m.svg;
+    drawing.dataset.current = "";
+    box.append(title, drawing);
+    return box;
+  }));
+}
+
+// Inside fsa: states, the state each machine on the way to `where` ("a/b/c") is in.
+function highlightMachines(where) {
+  const boxes = new Map([...$("machines").children].map((box) => [box.dataset.skill, box]));
+  for (const box of boxes.values()) {
+    for (const el of box.querySelectorAll("g.current")) el.classList.remove("current");
+    box.querySelector(".drawing").dataset.current = "";
+  }
+  const names = (where || "").split("/").filter(Boolean);
+  let states = run.states;
+  for (let i = 0; i + 1 < names.length && states && states[names[i]]; i++) {
+    const skill = states[names[i]].skill, box = boxes.get(skill);
+    if (!box) break;
+    const node = inside(box, nodeId(names[i + 1]));
+    if (node) node.classList.add("current");
+    box.querySelector(".drawing").dataset.current = names[i + 1];
+    states = run.machines[skill].states;
+  }
 }
 
 function stepLine(s) {
@@ -62,6 +102,7 @@ function showRun(r) {
   text("run-number", String(r.number));
   text("run-fsa", r.fsa);
   $("fsa").innerHTML = r.svg;
+  showMachines(r.machines);
   const steps = $("steps");
   steps.replaceChildren(...r.steps.map(stepLine));
   const body = $("params").querySelector("tbody");
@@ -76,6 +117,7 @@ function showRun(r) {
   }));
   const last = r.steps.length ? r.steps[r.steps.length - 1] : null;
   highlight(r.current, last && !last.path.length ? last.edge : null);
+  highlightMachines(r.running ? r.state : "");
   showBoard(r.blackboard);
   showStatus(r);
   shown();
@@ -105,6 +147,7 @@ function onStatus(s) {
   if (run === null) return;
   Object.assign(run, s);
   if (s.current !== $("fsa").dataset.current) highlight(s.current, null);
+  highlightMachines(run.running ? run.state : "");
   showBoard(run.blackboard);
   showStatus(run);
 }
