@@ -17,3 +17,10 @@ string stop_reason
 string champion                 # the best FSA so far, as an FSA file's YAML text
 float64[] history_best          # best_fitness of every generation so far, from generation 0 (a late viewer's curve)
 float64[] history_mean
+# The champion on the run's fixed held-out scenarios (every holdout_every generations, and at
+# the end the champion the run returns): what it really does, beside its noisy fitness.
+int32 holdout_generation        # the generation of the last measurement; -1: none yet
+uint32 holdout_trials
+uint32 holdout_successes
+float64 holdout_success_rate
+float64[] holdout_ci95          # its 95 % Wilson interval: [low, high]

@@ -285,6 +285,12 @@ def test_the_page_plots_an_evolution_a_point_per_generation_and_draws_its_champi
         assert {g.get_attribute("id") for g in champion} == \
             {f"state:{s.name}" for s in best.states} | {f"state:@{o}" for o in best.outcomes}
         assert page.find_element("id", "evo-task").text == "reach" and not severe_errors(page)
+        # beside the noisy fitness, the champion the run returned on its held-out scenarios
+        held = json.loads((out / "summary.json").read_text())["holdout"]
+        low, high = (100 * v for v in held["success_rate_ci95"])
+        assert page.find_element("id", "evo-holdout").text == (
+            f"champion on 100 held-out scenarios (generation {generations}): {100 * held['success_rate']:.1f} % "
+            f"success (95 % CI {low:.1f} % to {high:.1f} %), {held['successes']} of 100")
 
 
 @pytest.mark.ros

@@ -166,8 +166,10 @@ class LiveView:
                          ) -> None:
         """One generation of an evolution (``status``: task, seed, generation, generations,
         evaluations, best, mean, best_so_far, best_success_rate, states, elapsed,
-        evaluations_per_second, seconds_left, finished, stop_reason; optionally history, every
-        generation's (best, mean) from generation 0); ``champion`` the best FSA so far to draw."""
+        evaluations_per_second, seconds_left, finished, stop_reason, holdout (the champion on the
+        run's held-out scenarios: generation, trials, successes, success_rate, ci95; or None);
+        optionally history, every generation's (best, mean) from generation 0); ``champion`` the
+        best FSA so far to draw."""
         with self._lock:
             fresh = (self.evolution is None or status["generation"] < self.evolution["generation"]
                      or (status["task"], status["seed"]) != (self.evolution["task"], self.evolution["seed"]))

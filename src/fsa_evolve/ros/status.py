@@ -63,10 +63,22 @@ class RosStatusReporter(BaseReporter):
         self._last: EvolutionStatus | None = None
         self._champion: tuple[int, float] | None = None
         self._yaml = ""
+        self._holdout: tuple[int, Mapping[str, Any]] | None = None  # (generation, the champion held out)
 
     def on_start(self, state: RunState) -> None:
         self._started = time.monotonic()
         self._first = (len(state.history), len(state.history) * self.population)
+        held = [h for h in state.history if "holdout" in h]  # a resumed run's last measurement
+        self._holdout = (held[-1]["generation"], held[-1]["holdout"]) if held else None
+
+    def _held_out(self, message: EvolutionStatus) -> None:
+        if self._holdout is None:
+            message.holdout_generation = -1
+            return
+        g, held = self._holdout
+        message.holdout_generation, message.holdout_trials = g, held["trials"]
+        message.holdout_successes, message.holdout_success_rate = held["successes"], held["success_rate"]
+        message.holdout_ci95 = list(held["success_rate_ci95"])
 
     def on_generation(self, stats: dict[str, Any], state: RunState) -> None:
         g, evaluations = stats["generation"], stats["evaluations"]
@@ -86,11 +98,17 @@ class RosStatusReporter(BaseReporter):
             best_states=stats["best_size"], elapsed=elapsed, evaluations_per_second=rate,
             seconds_left=max(left, 0.0) if left >= 0 else -1.0, champion=self._yaml,
             history_best=[h["best"] for h in state.history], history_mean=[h["mean"] for h in state.history])
+        if "holdout" in stats:
+            self._holdout = (g, stats["holdout"])
+        self._held_out(self._last)
         self.publisher.publish(self._last)
 
     def on_finished(self, result: Any) -> None:
         if self._last is not None:  # the same generation, marked finished, with the confirmed champion
             self._last.finished, self._last.stop_reason, self._last.seconds_left = True, result.stop_reason, 0.0
             self._last.champion = dump_fsa(result.best, task=self.task)
+            if result.holdout is not None:  # the champion returned, which may not be the best so far
+                self._holdout = (self._last.generation, result.holdout)
+                self._held_out(self._last)
             self.publisher.publish(self._last)
         rospy.signal_shutdown("evolution finished")

@@ -118,6 +118,10 @@ class Viewer:
             "best_so_far": msg.best_so_far, "best_success_rate": msg.best_success_rate, "states": msg.best_states,
             "elapsed": msg.elapsed, "evaluations_per_second": msg.evaluations_per_second,
             "seconds_left": msg.seconds_left, "finished": msg.finished, "stop_reason": msg.stop_reason,
+            "holdout": None if msg.holdout_generation < 0 else {
+                "generation": msg.holdout_generation, "trials": msg.holdout_trials,
+                "successes": msg.holdout_successes, "success_rate": msg.holdout_success_rate,
+                "ci95": list(msg.holdout_ci95)},
             "history": list(zip(msg.history_best, msg.history_mean))}, champion)
 
 

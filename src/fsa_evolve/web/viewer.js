@@ -214,6 +214,12 @@ function showEvolution(e) {
     `(${Math.round(100 * e.best_success_rate)} % of trials), mean ${e.mean.toFixed(3)}, ` +
     `best so far ${e.best_so_far.toFixed(3)}; ${e.evaluations} evaluations, ` +
     `${e.evaluations_per_second.toFixed(0)} per second; ${end}`);
+  const held = e.holdout;
+  text("evo-holdout", held
+    ? `champion on ${held.trials} held-out scenarios (generation ${held.generation + 1}): ` +
+      `${(100 * held.success_rate).toFixed(1)} % success (95 % CI ${(100 * held.ci95[0]).toFixed(1)} % to ` +
+      `${(100 * held.ci95[1]).toFixed(1)} %), ${held.successes} of ${held.trials}`
+    : "champion on held-out scenarios: not measured yet");
   plot(e.points);
   const champion = $("champion");
   if (e.champion && (fresh || champion.dataset.svg !== e.champion.svg)) {
