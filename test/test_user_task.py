@@ -220,7 +220,7 @@ PUBLIC_API = {
                        "draw", "run", "FsaEvolveError", "InputError", "SkillError", "Genome", "register_mutation",
                        "register_crossover", "register_selection"],
     "fsa_evolve.ros": ["serve_skill", "SkillContext", "spin", "Preempted", "TimedOut", "serve_task",
-                       "current_context"],
+                       "current_context", "serve_call_skill", "load_call_skill"],
 }
 
 
