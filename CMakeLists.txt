@@ -25,7 +25,7 @@ foreach(script ${FSA_EVOLVE_SCRIPTS})
     DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 
-install(DIRECTORY launch config
+install(DIRECTORY launch config urdf rviz
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

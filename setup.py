@@ -12,8 +12,7 @@ setup(
     version=VERSION,
     packages=find_packages("src"),  # every package under src/, so a new one is never left out
     package_dir={"": "src"},
-    package_data={"fsa_evolve.drake": ["models/*.urdf"],
-                  "fsa_evolve": ["data/*.npz", "web/*", *(f"data/new_task/{'*/' * d}*.tmpl" for d in range(3))]},
+    package_data={"fsa_evolve": ["data/*.npz", "web/*", *(f"data/new_task/{'*/' * d}*.tmpl" for d in range(3))]},
     python_requires=">=3.11",
     entry_points={"console_scripts": ["fsa-evolve = fsa_evolve.cli:main"]},
 )

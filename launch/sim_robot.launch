@@ -4,7 +4,9 @@
        roslaunch fsa_evolve sim_robot.launch task:=reach seed:=1 trial:=0 rate:=2
        roslaunch fsa_evolve pr2.launch task:=reach
        rosrun fsa_evolve run_fsa.py config/fsa/reach.yaml
-     rosservice call /sim_robot/reset SEED TRIAL draws validation's scenario TRIAL of SEED. -->
+     rosservice call /sim_robot/reset SEED TRIAL draws validation's scenario TRIAL of SEED.
+     The model simulated is /robot_description; robot_state_publisher puts its links on /tf.
+     rviz:=true opens RViz on it (rviz/fsa_evolve.rviz: the robot, tf, detections, the FSA's state). -->
 <launch>
   <arg name="task" default="reach"/>
   <arg name="seed" default="1"/>
@@ -12,6 +14,10 @@
   <arg name="rate" default="1.0"/>
   <arg name="detection_rate" default="0"/>
   <arg name="detection_frame" default="base_link"/>
+  <arg name="rviz" default="false"/>
+  <param name="robot_description" command="rosrun fsa_evolve robot_description.py"/>
+  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find fsa_evolve)/rviz/fsa_evolve.rviz"/>
   <node pkg="fsa_evolve" type="drake_robot.py" name="sim_robot" output="screen">
     <param name="task" value="$(arg task)"/>
     <param name="seed" value="$(arg seed)"/>
@@ -20,5 +26,6 @@
     <param name="detection_rate" value="$(arg detection_rate)"/>
     <param name="detection_frame" value="$(arg detection_frame)"/>
     <param name="base_dir" value="$(optenv PWD)"/>
+    <param name="robot_tf" value="false"/>
   </node>
 </launch>

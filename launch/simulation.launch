@@ -1,7 +1,7 @@
 <!-- The whole robot loop without a robot: the simulated PR2 (sim_robot.launch) with the task's
      skills on it through ROS and the executive (pr2.launch). What validation through ROS (fsa-evolve validate, backend
      ros) starts, once per worker:
-       roslaunch fsa_evolve simulation.launch task:=reach rate:=4
+       roslaunch fsa_evolve simulation.launch task:=reach rate:=4 [rviz:=true]
        rosrun fsa_evolve run_fsa.py config/fsa/reach.yaml -->
 <launch>
   <arg name="viewer" default="false"/>
@@ -12,7 +12,9 @@
   <arg name="rate" default="1.0"/>
   <arg name="budget" default="50"/>
   <arg name="skill_timeout" default="300"/>
+  <arg name="rviz" default="false"/>
   <include file="$(find fsa_evolve)/launch/sim_robot.launch">
+    <arg name="rviz" value="$(arg rviz)"/>
     <arg name="task" value="$(arg task)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="trial" value="$(arg trial)"/>

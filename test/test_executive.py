@@ -64,9 +64,13 @@ def test_the_action_reports_each_step_and_the_structure(tmp_path: Path) -> None:
     with roscore(tmp_path / "ros") as env, node(env, "skill_server.py", "_task:=reach", "_seed:=2"), \
             node(env, "executive.py"):
         seen = check(env, "run", str(REACH))
+        marker = subprocess.run(["rostopic", "echo", "-n", "1", "/executive/state_marker"], env=env,
+                                capture_output=True, text=True, timeout=30, start_new_session=True).stdout
     assert seen["outcome"] == "succeeded" and seen["state"] == "SUCCEEDED", seen
     assert seen["transitions"] == seen["steps"] == len(seen["trace"]) > 1
     assert seen["structure_states"] == 3 and seen["last_status"] == {"running": False, "outcome": "succeeded"}
+    said = yaml.safe_load(marker.split("\n---")[0])  # the text RViz shows over the robot, at the end
+    assert (said["text"], said["header"]["frame_id"], said["type"]) == ("reach.yaml: succeeded", "base_link", 9)
 
 
 def test_a_run_can_be_preempted_and_started_again(tmp_path: Path) -> None:

@@ -76,12 +76,14 @@ def test_the_install_space_holds_the_package_with_its_data_and_interpreter(works
     where = installed(workspace, f"{VENV_PYTHON} -c 'import fsa_evolve, fsa_evolve.paths as p, fsa_evolve.swarm, "
                                  "fsa_evolve.reachability as r, fsa_evolve.live as v, fsa_evolve.scaffold as s; "
                                  "print(fsa_evolve.__file__); print(p.package_dir()); print(r.SHIPPED); "
-                                 "print((v.WEB / \"index.html\").is_file()); print(len(s.templates()))'"
+                                 "print((v.WEB / \"index.html\").is_file()); print(len(s.templates())); "
+                                 "import fsa_evolve.ros.description as d; print(d.model_path().is_file())'"
                       ).stdout.split()
     assert where == [str(prefix / "lib/python3/dist-packages/fsa_evolve/__init__.py"),
                      str(prefix / "share/fsa_evolve"),
                      str(prefix / "lib/python3/dist-packages/fsa_evolve/data/pr2_reachability.npz"), "True",
-                     "11"]  # every template of new-task
+                     "11", "True"]  # every template of new-task; the PR2 model in share/fsa_evolve/urdf
+    assert (prefix / "share" / "fsa_evolve" / "rviz" / "fsa_evolve.rviz").is_file()
 
 
 def test_evolve_report_and_validate_run_from_the_install_space(workspace: Path, tmp_path: Path) -> None:

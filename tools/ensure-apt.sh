@@ -10,6 +10,7 @@ packages=(
   ros-actionlib-msgs libactionlib-msgs-dev
   python3-sensor-msgs python3-trajectory-msgs python3-visualization-msgs python3-tf2-ros
   graphviz chromium chromium-driver
+  ros-robot-state-publisher rviz xvfb
 )
 missing=()
 for p in "${packages[@]}"; do

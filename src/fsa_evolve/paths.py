@@ -1,10 +1,11 @@
 """Where the package's data lives: ``config/`` (task settings, the shipped FSAs, the swarm's start
-automaton) and ``launch/``, in the source tree or in a catkin install space.
+automaton), ``launch/``, ``urdf/`` (the PR2 model: Drake's and ``/robot_description``) and
+``rviz/``, in the source tree or in a catkin install space.
 
 In a source checkout they sit beside ``src/``; ``catkin_make install`` puts them in
 ``<prefix>/share/fsa_evolve`` beside ``<prefix>/lib/python3/dist-packages/fsa_evolve``; otherwise
 the package is looked up on ``ROS_PACKAGE_PATH``, as ``rospack find`` would. Data inside the
-Python package (the reachability map, the PR2 model) is found beside the modules.
+Python package (the reachability map, the live view's page) is found beside the modules.
 """
 
 from __future__ import annotations

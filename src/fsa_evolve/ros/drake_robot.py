@@ -6,7 +6,10 @@ Interfaces (names as on a PR2; message types Debian's ROS packages ship):
 - ``/joint_states`` (sensor_msgs/JointState): the torso, the right arm, both fingers and
   ``r_gripper_joint`` (the gap between the fingertips), positions and velocities;
 - ``/tf``: ``odom`` -> ``base_footprint`` (the base in the world) -> ``base_link`` (static,
-  5.1 cm up) -> ``r_gripper_tool_frame`` (the arm's forward kinematics);
+  5.1 cm up) -> ``r_gripper_tool_frame`` (the arm's forward kinematics); with ``~robot_tf``
+  false only ``odom`` -> ``base_footprint``, the rest left to ``robot_state_publisher`` from
+  ``/joint_states`` and ``/robot_description`` (``urdf/pr2.urdf``, the model simulated), as
+  ``sim_robot.launch`` runs it;
 - ``r_arm_controller/command`` and ``torso_controller/command`` (trajectory_msgs/JointTrajectory):
   joint trajectories, tracked with the arm's PD control. Two trajectories with the same
   nonzero ``header.stamp`` start together;
@@ -95,9 +98,11 @@ class DrakeRobot:
         self.joint_pub = rospy.Publisher("/joint_states", JointState, queue_size=10)
         self.detection_pub = rospy.Publisher("detections", MarkerArray, queue_size=10)
         self.tf = tf2_ros.TransformBroadcaster()
-        self.static_tf = tf2_ros.StaticTransformBroadcaster()
-        self.static_tf.sendTransform(self._transform("base_footprint", "base_link", (0.0, 0.0, BASE_LINK_HEIGHT),
-                                                     (0.0, 0.0, 0.0, 1.0)))
+        self.own_tf = bool(get_param("~robot_tf", True))  # False beside robot_state_publisher
+        if self.own_tf:
+            self.static_tf = tf2_ros.StaticTransformBroadcaster()
+            self.static_tf.sendTransform(self._transform("base_footprint", "base_link", (0.0, 0.0, BASE_LINK_HEIGHT),
+                                                         (0.0, 0.0, 0.0, 1.0)))
         for topic in ("r_arm_controller/command", "torso_controller/command"):
             rospy.Subscriber(topic, JointTrajectory, self._on_arm, queue_size=10)
         rospy.Subscriber("r_gripper_controller/command", JointTrajectory, self._on_gripper, queue_size=10)
@@ -220,10 +225,11 @@ class DrakeRobot:
         msg.position = [float(v) for v in positions]
         msg.velocity = [float(v) for v in velocities]
         self.joint_pub.publish(msg)
-        self.tf.sendTransform([
-            self._transform("odom", "base_footprint", (base[0], base[1], 0.0), (0.0, 0.0, 0.0, 1.0)),
-            self._transform("base_link", "r_gripper_tool_frame", tuple(tool.translation()),
-                            _quaternion(tool.rotation().matrix()))])
+        transforms = [self._transform("odom", "base_footprint", (base[0], base[1], 0.0), (0.0, 0.0, 0.0, 1.0))]
+        if self.own_tf:
+            transforms.append(self._transform("base_link", "r_gripper_tool_frame", tuple(tool.translation()),
+                                              _quaternion(tool.rotation().matrix())))
+        self.tf.sendTransform(transforms)
 
     def _publish_detections(self) -> None:
         if "detections_stop" in self.faults():

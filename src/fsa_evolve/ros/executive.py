@@ -13,8 +13,9 @@ answering ends the run ``aborted`` with the reason, and after an outcome no goal
 
 Interfaces: the action ``~run`` (RunFsa: start, cancel to preempt, start again), the topics
 ``~status`` (ExecutiveStatus, every step), ``~transitions`` (FsaTransition, one per step at
-any depth; both carry the blackboard as JSON) and
-``~structure`` (FsaStructure, latched, for drawing). With ``~run_once`` the node runs
+any depth; both carry the blackboard as JSON), ``~structure`` (FsaStructure, latched, for
+drawing) and ``~state_marker`` (visualization_msgs/Marker: the current state as text over the
+robot in ``~marker_frame``, default base_link, for RViz). With ``~run_once`` the node runs
 ``~fsa_path`` (or ``~fsa``) once at start and exits with 0 if it ``succeeded``, 1 otherwise,
 2 if the FSA could not be run; it removes ``~run_once`` and ``~fsa_path`` from the master as
 it reads them. A relative path is taken from ``~base_dir`` (the launch files set it to the
@@ -35,6 +36,7 @@ import rosgraph
 import rospy
 from actionlib_msgs.msg import GoalStatus
 from std_msgs.msg import Header
+from visualization_msgs.msg import Marker
 
 from fsa_evolve.errors import FsaEvolveError, InputError, SkillError
 from fsa_evolve.fsa_io import check_fsa_document, read_fsa_document
@@ -45,6 +47,9 @@ from fsa_evolve.msg import ExecutiveStatus, FsaMachine, FsaStateInfo, FsaStructu
 from fsa_evolve.ros.goals import ENDED, STOPPED, GoalClient
 from fsa_evolve.ros.master import MasterWatch, live_publishers, master_pid
 from fsa_evolve.skills import Blackboard, ParamSpec, SkillFunction, SkillSpec
+
+MARKER_HEIGHT = 1.6  # m above the marker's frame: the state's text floats over the robot
+
 
 class RunAborted(FsaEvolveError):
     """A skill server failed, vanished or did not answer: the run cannot go on."""
@@ -112,6 +117,8 @@ class Executive:
         self.status_pub = rospy.Publisher("~status", ExecutiveStatus, queue_size=20, latch=True)
         self.transition_pub = rospy.Publisher("~transitions", FsaTransition, queue_size=100)
         self.structure_pub = rospy.Publisher("~structure", FsaStructure, queue_size=1, latch=True)
+        self.marker_frame = str(get_param("~marker_frame", "base_link"))
+        self.marker_pub = rospy.Publisher("~state_marker", Marker, queue_size=20, latch=True)
         self.server = actionlib.SimpleActionServer("~run", RunFsaAction, execute_cb=self._execute, auto_start=False)
         self.server.start()
         self._preempt: Callable[[], bool] = lambda: False
@@ -265,6 +272,16 @@ class Executive:
             header=Header(stamp=rospy.Time.now()), fsa=plan.source, state=state, skill=skill, last_outcome=last,
             step=step, budget=budget, elapsed=time.monotonic() - t0, running=running, outcome=outcome,
             reason=reason, blackboard=json.dumps(board, sort_keys=True)))
+        self._marker(f"{state} [{skill}]" if running else f"{Path(plan.source).name}: {outcome or 'stopped'}")
+
+    def _marker(self, text: str) -> None:
+        """The current state (or the outcome) as text over the robot, for RViz."""
+        marker = Marker(header=Header(stamp=rospy.Time.now(), frame_id=self.marker_frame), ns="fsa_state", id=0,
+                        type=Marker.TEXT_VIEW_FACING, action=Marker.ADD, text=text)
+        marker.pose.position.z, marker.pose.orientation.w = MARKER_HEIGHT, 1.0
+        marker.scale.z = 0.12
+        marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
+        self.marker_pub.publish(marker)
 
     def _execute(self, goal: Any) -> None:
         try:
