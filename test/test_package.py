@@ -168,12 +168,13 @@ def test_the_test_roscore_moves_to_another_port_when_its_first_is_taken(tmp_path
         squatter.bind(("127.0.0.1", 0))
         squatter.listen(1)
         taken = squatter.getsockname()[1]
-        ports, real = iter([taken]), rosutil.free_port
-        monkeypatch.setattr(rosutil, "free_port", lambda: next(ports, None) or real())
+        ports, real, tried = iter([taken]), rosutil.free_port, []
+        monkeypatch.setattr(rosutil, "free_port", lambda: tried.append(next(ports, None) or real()) or tried[-1])
         with roscore(tmp_path / "ros", timeout=5) as env:
-            assert env["ROS_MASTER_URI"] != f"http://127.0.0.1:{taken}"
             assert master_is_up(env["ROS_MASTER_URI"])
-    assert (tmp_path / "ros" / "roscore.out").read_text().count("started roslaunch server") == 2  # two tries
+    # two tries: the taken port, then the one the master runs on (what roscore printed in the 5 s
+    # of its first try depends on the machine's load; the ports tried do not)
+    assert len(tried) == 2 and tried[0] == taken and env["ROS_MASTER_URI"] == f"http://127.0.0.1:{tried[1]}"
 
 
 @pytest.mark.ros

@@ -213,8 +213,32 @@ def _guard_main_script() -> None:
         main_module.__spec__ = importlib.util.find_spec(__name__)
 
 
+INTERRUPTED = threading.Event()  # a Ctrl-C or SIGTERM came
+
+
 def _interrupt(signum: int, frame: object) -> None:
+    """Ctrl-C and SIGTERM: noted, then raised. The note outlives a KeyboardInterrupt that lands
+    in a finalizer (a generator closed by the collector, a ``__del__``), where Python prints and
+    drops it: an evolution then stops at its next generation all the same."""
+    INTERRUPTED.set()
     raise KeyboardInterrupt
+
+
+class _StopWhenInterrupted:
+    """A reporter that ends the run at a generation's end once an interrupt was noted."""
+
+    def on_start(self, state: object) -> None:
+        pass
+
+    def on_generation(self, stats: object, state: object) -> None:
+        pass
+
+    def on_checkpoint(self, state: object) -> None:  # after the checkpoint is written: it is kept
+        if INTERRUPTED.is_set():
+            raise KeyboardInterrupt
+
+    def on_finished(self, result: object) -> None:
+        pass
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -237,7 +261,9 @@ def _run(argv: Sequence[str]) -> int:
     _guard_main_script()
     args = build_parser().parse_args(_strip_ros_args(argv))
     if threading.current_thread() is threading.main_thread():
+        INTERRUPTED.clear()
         signal.signal(signal.SIGTERM, _interrupt)  # a kill stops a run as Ctrl-C does: checkpoint kept, workers gone
+        signal.signal(signal.SIGINT, _interrupt)
     try:
         return {"evolve": cmd_evolve, "evaluate": cmd_evaluate, "show": cmd_show,
                 "tasks": cmd_tasks, "new-task": cmd_new_task, "reachability": cmd_reachability, "validate": cmd_validate,
@@ -305,6 +331,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
             engine = Engine(task, config, seed=args.seed, executor=executor)
             state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
             clock = rundir.attach(engine, out, progress=True)
+            engine.reporters.append(_StopWhenInterrupted())
             if args.ros:
                 from fsa_evolve.ros.status import RosStatusReporter
 
