@@ -6,7 +6,6 @@ skill: new_scene
 doc: Start the simulated world afresh with validation's scenario 'trial' of seed 1.
 service: fsa_evolve/ResetWorld
 server: /sim_robot/reset
-timeout: 30
 params:
   - {name: trial, lo: 0, hi: 99, field: trial}
 goal:

@@ -9,7 +9,7 @@ the executive runs and evolution tunes. A file declares one skill::
     doc: Drive the base by (dx, dy) in its own frame.
     action: move_base_msgs/MoveBase      # or  service: package/Service
     server: /move_base
-    timeout: 60                          # seconds for the call; then it is cancelled (outcome rule 'timeout')
+    timeout: 60                          # seconds for an action's result; then it is cancelled (end state 'timeout')
     params:                              # the evolved parameters: each fills one goal field
       - {name: dx, lo: -0.6, hi: 0.6, unit: m, field: target_pose.pose.position.x}
       - {name: dy, lo: -0.6, hi: 0.6, unit: m, field: target_pose.pose.position.y, scale: 1.0}
@@ -27,7 +27,7 @@ the executive runs and evolution tunes. A file declares one skill::
 A parameter's value in its unit (``lo`` to ``hi``) times ``scale`` (default 1) fills its field.
 An action's end state is one of ``succeeded``, ``aborted``, ``preempted`` (the server gave
 up), ``rejected``, ``timeout`` (no result within ``timeout``: the goal is cancelled); a
-service's is ``succeeded`` (it answered) or ``failed`` (it raised) or ``timeout``. The rules
+service's is ``succeeded`` (it answered) or ``failed`` (it raised). The rules
 see the end state and the result's fields; the last rule is ``otherwise``. The skill's
 outcomes are the rules' outcomes, in order. A server that is not there, a blackboard key
 that is missing and a cancel from the executive end the goal as any served skill's do (the
@@ -65,7 +65,7 @@ _KEYS = ("format", "version", "skill", "doc", "action", "service", "server", "ti
 ACTION_STATES = {GoalStatus.SUCCEEDED: "succeeded", GoalStatus.ABORTED: "aborted", GoalStatus.PREEMPTED: "preempted",
                  GoalStatus.REJECTED: "rejected", GoalStatus.RECALLED: "preempted", GoalStatus.LOST: "aborted"}
 STATES = {"action": ("succeeded", "aborted", "preempted", "rejected", "timeout"),
-          "service": ("succeeded", "failed", "timeout")}
+          "service": ("succeeded", "failed")}
 ARTICLE = {"action": "an action", "service": "a service"}
 CONNECT = 10.0  # seconds to wait for the server at the first call
 
@@ -398,7 +398,9 @@ class _Caller:
 
     def _service(self, proxy: Any, request: Any) -> tuple[str, Any]:
         try:
-            return "succeeded", proxy.call(request)  # rospy has no call timeout; the skill's own timeout applies
+            # rospy's calls have no timeout: a service that never answers holds the skill until
+            # the executive's skill timeout ends the run aborted
+            return "succeeded", proxy.call(request)
         except rospy.ServiceException:
             return "failed", None
 
