@@ -5,7 +5,8 @@
        roslaunch fsa_evolve pr2.launch task:=reach
        rosrun fsa_evolve run_fsa.py config/fsa/reach.yaml
      rosservice call /sim_robot/reset SEED TRIAL draws validation's scenario TRIAL of SEED.
-     The model simulated is /robot_description; robot_state_publisher puts its links on /tf.
+     The model simulated is /robot_description; robot_state_publisher puts its links on /tf
+     (robot_state_publisher:=false: only the base and the tool frame, from the simulation).
      rviz:=true opens RViz on it (rviz/fsa_evolve.rviz: the robot, tf, detections, the FSA's state). -->
 <launch>
   <arg name="task" default="reach"/>
@@ -15,8 +16,10 @@
   <arg name="detection_rate" default="0"/>
   <arg name="detection_frame" default="base_link"/>
   <arg name="rviz" default="false"/>
+  <arg name="robot_state_publisher" default="true"/>
   <param name="robot_description" command="rosrun fsa_evolve robot_description.py"/>
-  <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher"/>
+  <node if="$(arg robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher"
+        name="robot_state_publisher"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find fsa_evolve)/rviz/fsa_evolve.rviz"/>
   <node pkg="fsa_evolve" type="drake_robot.py" name="sim_robot" output="screen">
     <param name="task" value="$(arg task)"/>
@@ -26,6 +29,6 @@
     <param name="detection_rate" value="$(arg detection_rate)"/>
     <param name="detection_frame" value="$(arg detection_frame)"/>
     <param name="base_dir" value="$(optenv PWD)"/>
-    <param name="robot_tf" value="false"/>
+    <param if="$(arg robot_state_publisher)" name="robot_tf" value="false"/>
   </node>
 </launch>

@@ -13,8 +13,10 @@
   <arg name="budget" default="50"/>
   <arg name="skill_timeout" default="300"/>
   <arg name="rviz" default="false"/>
+  <arg name="robot_state_publisher" default="true"/>
   <include file="$(find fsa_evolve)/launch/sim_robot.launch">
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="robot_state_publisher" value="$(arg robot_state_publisher)"/>
     <arg name="task" value="$(arg task)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="trial" value="$(arg trial)"/>

@@ -171,8 +171,10 @@ class _Loop:
             wait_for_master(self.env["ROS_MASTER_URI"], STARTUP_TIMEOUT, self.procs[0], self.home / "roscore.out")
         except MasterFailed as exc:
             raise RosValidationFailed(f"validate --backend ros: a worker's {exc}") from None
+        # No robot_state_publisher: nothing here draws the robot, and the skills' tf listener
+        # would hear every link 50 times a second.
         self._spawn("launch", ["roslaunch", "fsa_evolve", "simulation.launch", f"task:={task}", f"rate:={rate}",
-                               f"budget:={budget}"])
+                               f"budget:={budget}", "robot_state_publisher:=false"])
 
     def _spawn(self, name: str, argv: list[str]) -> None:
         with open(self.home / f"{name}.out", "ab") as out:
