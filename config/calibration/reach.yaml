@@ -6,18 +6,18 @@ task: reach
 provenance:
   command: fsa-evolve calibrate --task reach --samples 300 --seed 1 --check 100
   package_version: 0.1.0
-  date: '2026-12-22'
+  date: '2026-12-25'
   machine: x86_64, 2 cores
   samples: {push: 300}
   seed: 1
   unseen: 0
   refused: 0
   workers: 2
-  wall_seconds: 532.0
+  wall_seconds: 282.0
   held_out:
     samples: {push: 100}
     first_sample: 1000000
-    wall_seconds: 262.0
+    wall_seconds: 110.2
     push:
       physics: {rate: 0.7833, successes: 94, trials: 120, ci95: [0.7015, 0.8476]}
       symbolic: 0.7524
