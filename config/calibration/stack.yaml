@@ -6,18 +6,18 @@ task: stack_approach
 provenance:
   command: fsa-evolve calibrate --task stack_approach --samples 160 --seed 1 --check 40
   package_version: 0.1.0
-  date: '2026-12-22'
+  date: '2026-12-25'
   machine: x86_64, 2 cores
   samples: {push: 160, grasp: 160}
   seed: 1
   unseen: 0
   refused: 0
   workers: 2
-  wall_seconds: 871.1
+  wall_seconds: 338.5
   held_out:
     samples: {push: 40, grasp: 40}
     first_sample: 1000000
-    wall_seconds: 260.0
+    wall_seconds: 76.0
     push:
       physics: {rate: 0.7292, successes: 35, trials: 48, ci95: [0.59, 0.8343]}
       symbolic: 0.7475
