@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from fsa_evolve.errors import InputError
+from fsa_evolve.errors import FsaEvolveError, InputError
 from fsa_evolve.ros.call_skill import load_call_skill, parse_call_skill
 from fsa_evolve.ros.processes import roscore, rosrun
 
@@ -38,9 +38,12 @@ def test_the_shipped_files_declare_their_skills_with_units_and_outcomes() -> Non
 def test_a_goal_field_can_come_from_the_blackboard_and_a_result_field_decides() -> None:
     skill = parse_call_skill({**BASE, "read": {"target_pose.pose.position.x": "ahead"}}, "mine.yaml")
     assert skill.request((0.0, 0.1), {"ahead": 0.25}).target_pose.pose.position.x == 0.25
-    with pytest.raises(Exception, match=r"^skill 'drive_by': the blackboard has no 'ahead' for "
-                                        r"target_pose\.pose\.position\.x$"):
+    with pytest.raises(FsaEvolveError, match=r"^skill 'drive_by': the blackboard has no 'ahead' for "
+                                             r"target_pose\.pose\.position\.x$"):
         skill.request((0.0, 0.1), {})
+    with pytest.raises(FsaEvolveError, match=r"^skill 'drive_by': the blackboard's 'ahead' is 'far', which does "
+                                             r"not fit target_pose\.pose\.position\.x$"):
+        skill.request((0.0, 0.1), {"ahead": "far"})
     data = {**yaml.safe_load(NEW_SCENE.read_text()),
             "outcomes": [{"field": "scenario", "equals": "", "outcome": "empty"}, {"otherwise": "done"}]}
     scene = parse_call_skill(data, "mine.yaml")

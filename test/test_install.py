@@ -77,7 +77,7 @@ def test_the_install_space_holds_the_package_with_its_data_and_interpreter(works
                                  "fsa_evolve.reachability as r, fsa_evolve.live as v, fsa_evolve.scaffold as s; "
                                  "print(fsa_evolve.__file__); print(p.package_dir()); print(r.SHIPPED); "
                                  "print((v.WEB / \"index.html\").is_file()); print(len(s.templates())); "
-                                 "import fsa_evolve.ros.description as d; print(d.model_path().is_file())'"
+                                 "print(p.pr2_model().is_file())'"
                       ).stdout.split()
     assert where == [str(prefix / "lib/python3/dist-packages/fsa_evolve/__init__.py"),
                      str(prefix / "share/fsa_evolve"),

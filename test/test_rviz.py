@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from fsa_evolve.browser import wait_for
-from fsa_evolve.ros.description import model_path, robot_description
+from fsa_evolve.paths import pr2_model
+from fsa_evolve.ros.description import robot_description
 from fsa_evolve.ros.processes import roscore, stop_group
 
 BACKGROUND = (48, 48, 48)  # rviz/fsa_evolve.rviz's background colour
@@ -24,7 +25,7 @@ ARM = ["r_shoulder_pan_joint", "r_shoulder_lift_joint", "r_upper_arm_roll_joint"
 
 
 def test_the_description_is_the_simulated_model_with_cylinders_for_capsules() -> None:
-    model, description = model_path().read_text(), robot_description()
+    model, description = pr2_model().read_text(), robot_description()
     assert "<capsule" in model and "<capsule" not in description
     assert description == model.replace("<capsule", "<cylinder")
 

@@ -224,23 +224,6 @@ def _interrupt(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
-class _StopWhenInterrupted:
-    """A reporter that ends the run at a generation's end once an interrupt was noted."""
-
-    def on_start(self, state: object) -> None:
-        pass
-
-    def on_generation(self, stats: object, state: object) -> None:
-        pass
-
-    def on_checkpoint(self, state: object) -> None:  # after the checkpoint is written: it is kept
-        if INTERRUPTED.is_set():
-            raise KeyboardInterrupt
-
-    def on_finished(self, result: object) -> None:
-        pass
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line ``argv`` (default ``sys.argv[1:]``, and then this process is the command's
     own: it ends without collecting the objects the command made)."""
@@ -317,6 +300,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
     from fsa_evolve.checkpoint import load_checkpoint
     from fsa_evolve.engine import Engine
     from fsa_evolve.executors import make_executor
+    from fsa_evolve.reporters import StopWhenInterrupted
     from fsa_evolve.tasks import get_task
 
     task = get_task(args.task)
@@ -331,7 +315,7 @@ def cmd_evolve(args: argparse.Namespace) -> int:
             engine = Engine(task, config, seed=args.seed, executor=executor)
             state = load_checkpoint(checkpoint, run=engine.identity, specs=engine.specs) if args.resume else None
             clock = rundir.attach(engine, out, progress=True)
-            engine.reporters.append(_StopWhenInterrupted())
+            engine.reporters.append(StopWhenInterrupted(INTERRUPTED))
             if args.ros:
                 from fsa_evolve.ros.status import RosStatusReporter
 

@@ -42,6 +42,12 @@ def package_dir() -> Path:
     return candidates[0]
 
 
+def pr2_model() -> Path:
+    """The PR2 model: Drake's (``fsa_evolve.drake.pr2``) and, capsules drawn as cylinders,
+    ``/robot_description`` (``fsa_evolve.ros.description``)."""
+    return package_dir() / "urdf" / "pr2.urdf"
+
+
 def config_dir(*parts: str) -> Path:
     """``config/`` of the package, or a path inside it."""
     return package_dir().joinpath("config", *parts)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, TextIO
@@ -33,6 +34,18 @@ class BaseReporter:
 
     def on_finished(self, result: RunResult) -> None:
         pass
+
+
+class StopWhenInterrupted(BaseReporter):
+    """Ends the run after a checkpoint (which is kept) once ``interrupted`` is set: an interrupt
+    noted by a signal handler whose KeyboardInterrupt Python dropped (raised in a finalizer)."""
+
+    def __init__(self, interrupted: threading.Event) -> None:
+        self.interrupted = interrupted
+
+    def on_checkpoint(self, state: RunState) -> None:
+        if self.interrupted.is_set():
+            raise KeyboardInterrupt
 
 
 class ProgressReporter(BaseReporter):

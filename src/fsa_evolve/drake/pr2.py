@@ -17,7 +17,7 @@ from typing import Sequence
 
 import numpy as np
 
-from fsa_evolve.paths import package_dir
+from fsa_evolve.paths import pr2_model
 
 os.environ.setdefault("DRAKE_ALLOW_NETWORK", "none")
 
@@ -30,7 +30,7 @@ from pydrake.multibody.tree import ModelInstanceIndex, PlanarJoint  # noqa: E402
 from pydrake.solvers import Solve  # noqa: E402
 from pydrake.systems.framework import DiagramBuilder  # noqa: E402
 
-MODEL_PATH = package_dir() / "urdf" / "pr2.urdf"  # also /robot_description (fsa_evolve.ros.description)
+MODEL_PATH = pr2_model()
 TORSO = "torso_lift_joint"
 ARM = ("r_shoulder_pan_joint", "r_shoulder_lift_joint", "r_upper_arm_roll_joint", "r_elbow_flex_joint",
        "r_forearm_roll_joint", "r_wrist_flex_joint", "r_wrist_roll_joint")

@@ -119,7 +119,11 @@ class CallSkill:
         for name, key in self.read.items():
             if key not in board:
                 raise FsaEvolveError(f"skill '{self.spec.name}': the blackboard has no '{key}' for {name}")
-            _set(message, name, board[key])
+            try:
+                _set(message, name, board[key])
+            except (TypeError, ValueError):
+                raise FsaEvolveError(f"skill '{self.spec.name}': the blackboard's '{key}' is {board[key]!r}, "
+                                     f"which does not fit {name}") from None
         return message
 
     def outcome(self, state: str, result: Any) -> str:

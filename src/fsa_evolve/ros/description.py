@@ -9,16 +9,12 @@ import re
 import sys
 from pathlib import Path
 
-from fsa_evolve.paths import package_dir
-
-
-def model_path() -> Path:
-    return package_dir() / "urdf" / "pr2.urdf"
+from fsa_evolve.paths import pr2_model
 
 
 def robot_description(path: str | Path | None = None) -> str:
     """The model at ``path`` (default the simulated PR2's) as ROS's URDF parser reads it."""
-    text = Path(path or model_path()).read_text(encoding="utf-8")
+    text = Path(path or pr2_model()).read_text(encoding="utf-8")
     return re.sub(r"<capsule\b", "<cylinder", text)
 
 

@@ -217,7 +217,7 @@ class DrakeRobot:
             sim = self.sim
             positions = [*sim.q, *sim.fingers, sim.gap()]
             velocities = [*sim.v, *sim.finger_v, float(sim.finger_v.sum())]
-            tool = sim.tool_in_base_link()
+            tool = sim.tool_in_base_link() if self.own_tf else None
             base = self.base
         msg = JointState()
         msg.header.stamp = rospy.Time.now()
@@ -226,7 +226,7 @@ class DrakeRobot:
         msg.velocity = [float(v) for v in velocities]
         self.joint_pub.publish(msg)
         transforms = [self._transform("odom", "base_footprint", (base[0], base[1], 0.0), (0.0, 0.0, 0.0, 1.0))]
-        if self.own_tf:
+        if tool is not None:
             transforms.append(self._transform("base_link", "r_gripper_tool_frame", tuple(tool.translation()),
                                               _quaternion(tool.rotation().matrix())))
         self.tf.sendTransform(transforms)
